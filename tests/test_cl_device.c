@@ -161,12 +161,14 @@ static void test_hash_unique_fault_injection_returns_clean_status(void **state)
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, 800, NULL, &dense), GB_OK);
     size_t base = ctx->bytes_current;
     long before = gb_fault_count();
-    gb_cl_hash h;
+    gb_cl_hash h = {0};
     uint32_t count = 0;
-    /* A 16-slot table forces one retry, so the retry path is covered too. */
+    /* A 16-slot table forces one retry, so the retry path is covered too. The graph's
+     * temporaries are given back after each call, so that every call allocates the same. */
     assert_int_equal(gb_cl_hash_unique(g, kb, 100, 16, &h, ids, dense, &count), GB_OK);
     assert_int_equal(count, 37);
     gb_cl_hash_cleanup(g, &h);
+    gb_cl_graph_release_scratch(g);
     long allocs = gb_fault_count() - before;
     assert_true(allocs >= 4);
     for (long k = 1; k <= allocs; k++) {
@@ -175,6 +177,7 @@ static void test_hash_unique_fault_injection_returns_clean_status(void **state)
         gb_fault_set(0);
         assert_true(st == GB_DEVICE_OOM || st == GB_NOMEM);
         assert_null(h.table);
+        gb_cl_graph_release_scratch(g);
         assert_int_equal(ctx->bytes_current, base);
     }
     gb_cl_buffer_release(ctx, &dense);

@@ -320,13 +320,13 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     }
     uint32_t ne = 0;
     TRY(gb_cl_hash_compact(g, &eh, d_ekeys, d_eslot, n, d_eids, d_edense, &ne));
-    /* csr_build of records by voxel: count 8 B, scatter 16 B, sort 8 B per record, scan 12 B per voxel. */
+    /* csr_build of records by voxel: the bytes of its radix passes (gb_cl_csr_bytes). */
     HOST_ALLOC(off, nv + 1u);
     HOST_ALLOC(fill, nv);
     HOST_ALLOC(items, n);
     TRY(dev_alloc(ctx, ((size_t)nv + 1u) * 4u, NULL, &d_off));
     TRY(dev_alloc(ctx, (size_t)n * 4u, NULL, &d_items));
-    rows[nrows] = (row){"csr_build", n, 32.0 * n + 12.0 * nv, 0, 0};
+    rows[nrows] = (row){"csr_build", n, gb_cl_csr_bytes(n, nv), 0, 0};
     TIME_BEST(rows[nrows].dev_s, first_run, (void)0, TRY(gb_cl_csr_build(g, d_ids, n, nv, d_off, d_items, NULL)));
     {
         double best = 1e30;

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cl/check.h"
+#include "cl/launch.h"
 #include "core/alloc.h"
 #include "core/log.h"
 
@@ -277,5 +278,7 @@ void gb_cl_context_destroy(gb_cl_context *ctx)
     }
     if (ctx->context)
         clReleaseContext(ctx->context);
+    gb_cl_profile_print(ctx);
+    gb_free(ctx->profile);
     gb_free(ctx);
 }

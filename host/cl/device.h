@@ -29,6 +29,7 @@ typedef struct gb_cl_device_info {
 /* One device with its context and in-order command queue (profiling enabled), plus device-memory
  * accounting kept by host/cl/buffer.c. Created by gb_cl_context_create(), released by
  * gb_cl_context_destroy(). One per process part; not thread-safe. */
+typedef struct gb_cl_profile gb_cl_profile; /* host/cl/launch.c */
 typedef struct gb_cl_context {
     cl_platform_id platform;
     cl_device_id device;
@@ -37,6 +38,7 @@ typedef struct gb_cl_context {
     gb_cl_device_info info;
     size_t bytes_current; /* device bytes held through gb_cl_buffer_create() */
     size_t bytes_peak;    /* largest bytes_current seen (peak_device_bytes of a render) */
+    gb_cl_profile *profile; /* per-kernel device times with GBGI_PROFILE, else NULL */
 } gb_cl_context;
 
 /* Returns a short name for a device type: "gpu", "cpu", "accelerator" or "other". */

@@ -6,6 +6,7 @@
 
 #include "cl/buffer.h"
 #include "cl/check.h"
+#include "cl/launch.h"
 #include "cl/program.h"
 #include "common/layout.h"
 #include "common/pack.h"
@@ -19,7 +20,7 @@ static const char *const program_names[P_COUNT] = {"graph/graph.cl"};
 
 enum {
     K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_FIRST, K_HASH_FLAG, K_HASH_ASSIGN, K_HASH_LOOKUP,
-    K_SCAN_REDUCE, K_SCAN_TILE, K_CSR_COUNT, K_CSR_SCATTER, K_CSR_SORT, K_CSR_PERMUTE, K_SEGSUM,
+    K_SCAN_REDUCE, K_SCAN_TILE, K_RADIX_HIST, K_RADIX_SCATTER, K_RADIX_OFFSETS, K_CSR_PERMUTE, K_SEGSUM,
     K_TRANSFER, K_COUNT
 };
 static const struct {
@@ -29,9 +30,11 @@ static const struct {
     {P_HASH, "gb_hash_clear"},   {P_HASH, "gb_hash_insert"},   {P_HASH, "gb_edge_keys"},
     {P_HASH, "gb_hash_first"},   {P_HASH, "gb_hash_flag"},     {P_HASH, "gb_hash_assign"},
     {P_HASH, "gb_hash_lookup"},  {P_SCAN, "gb_scan_reduce"},   {P_SCAN, "gb_scan_tile"},
-    {P_CSR, "gb_csr_count"},     {P_CSR, "gb_csr_scatter"},    {P_CSR, "gb_csr_sort"},
+    {P_CSR, "gb_radix_hist"},    {P_CSR, "gb_radix_scatter"},  {P_CSR, "gb_radix_offsets"},
     {P_CSR, "gb_csr_permute"},   {P_SEGSUM, "gb_segmented_sum"}, {P_TRANSFER, "gb_transfer_sweep"},
 };
+
+enum { S_REC_SLOT, S_FLAGS, S_RADIX_KEYS0, S_RADIX_KEYS1, S_RADIX_VALS, S_RADIX_HIST, S_COUNT };
 
 struct gb_cl_graph {
     gb_cl_context *ctx;
@@ -41,6 +44,10 @@ struct gb_cl_graph {
     cl_mem status; /* one uint: the kernels' error word */
     cl_mem zero;   /* one uint 0: the tile offsets of a single-tile scan */
     cl_mem total;  /* one uint: a scan's total */
+    /* Temporaries kept between calls (fresh buffers cost page faults on PoCL, where device
+     * memory is host memory); gb_cl_graph_release_scratch() gives them back. */
+    cl_mem scratch[S_COUNT];
+    size_t scratch_size[S_COUNT];
     double build_seconds;
     int cached;
 };
@@ -64,18 +71,7 @@ static gb_graph_params params(uint32_t n, uint32_t mask, uint32_t segs, uint32_t
     return p;
 }
 
-/* Enqueues k over n work-items, padded up to a multiple of the local size. */
-static gb_status launch(gb_cl_graph *g, cl_kernel k, size_t n)
-{
-    gb_status st = GB_OK;
-    if (n == 0)
-        return GB_OK;
-    size_t local = g->local;
-    size_t global = (n + local - 1) / local * local;
-    GB_CL_TRY(clEnqueueNDRangeKernel(g->ctx->queue, k, 1, NULL, &global, &local, 0, NULL, NULL), st, fail);
-fail:
-    return st;
-}
+static gb_status launch(gb_cl_graph *g, cl_kernel k, size_t n) { return gb_cl_launch(g->ctx, k, n, g->local); }
 
 static gb_status reset_status(gb_cl_graph *g)
 {
@@ -125,10 +121,38 @@ fail:
     return st;
 }
 
+/* Buffer i of the scratch pool with room for at least bytes (grown, never shrunk). */
+static gb_status scratch(gb_cl_graph *g, int i, size_t bytes, cl_mem *out)
+{
+    bytes = bytes ? bytes : 4;
+    if (!g->scratch[i] || g->scratch_size[i] < bytes) {
+        gb_cl_buffer_release(g->ctx, &g->scratch[i]);
+        g->scratch_size[i] = 0;
+        gb_status st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, bytes, NULL, &g->scratch[i]);
+        if (st != GB_OK)
+            return st;
+        g->scratch_size[i] = bytes;
+    }
+    *out = g->scratch[i];
+    return GB_OK;
+}
+
+void gb_cl_graph_release_scratch(gb_cl_graph *g)
+{
+    if (!g)
+        return;
+    clFinish(g->ctx->queue);
+    for (int i = 0; i < S_COUNT; i++) {
+        gb_cl_buffer_release(g->ctx, &g->scratch[i]);
+        g->scratch_size[i] = 0;
+    }
+}
+
 void gb_cl_graph_destroy(gb_cl_graph *g)
 {
     if (!g)
         return;
+    gb_cl_graph_release_scratch(g);
     gb_cl_buffer_release(g->ctx, &g->total);
     gb_cl_buffer_release(g->ctx, &g->zero);
     gb_cl_buffer_release(g->ctx, &g->status);
@@ -147,18 +171,24 @@ int gb_cl_graph_cached_programs(const gb_cl_graph *g) { return g->cached; }
 gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
 {
     gb_status st = GB_OK;
-    memset(h, 0, sizeof *h);
-    if (capacity == 0 || (capacity & (capacity - 1u)) != 0 || capacity > (1u << 31))
-        return gb_errorf(GB_USAGE, "hash table capacity %u is not a power of two in 1..2^31", capacity);
-    h->capacity = capacity;
-    if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 8u, NULL, &h->table)) != GB_OK ||
-        (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->first)) != GB_OK ||
-        (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->slot_ids)) != GB_OK ||
-        (st = gb_cl_hash_clear(g, h)) != GB_OK) {
+    if (capacity == 0 || (capacity & (capacity - 1u)) != 0 || capacity > (1u << 31)) {
         gb_cl_hash_cleanup(g, h);
-        return st;
+        return gb_errorf(GB_USAGE, "hash table capacity %u is not a power of two in 1..2^31", capacity);
     }
-    return GB_OK;
+    if (!h->table || h->allocated < capacity) {
+        gb_cl_hash_cleanup(g, h);
+        if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 8u, NULL, &h->table)) != GB_OK ||
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->first)) != GB_OK ||
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->slot_ids)) != GB_OK) {
+            gb_cl_hash_cleanup(g, h);
+            return st;
+        }
+        h->allocated = capacity;
+    }
+    h->capacity = capacity;
+    if ((st = gb_cl_hash_clear(g, h)) != GB_OK)
+        gb_cl_hash_cleanup(g, h);
+    return st;
 }
 
 void gb_cl_hash_cleanup(gb_cl_graph *g, gb_cl_hash *h)
@@ -167,6 +197,7 @@ void gb_cl_hash_cleanup(gb_cl_graph *g, gb_cl_hash *h)
     gb_cl_buffer_release(g->ctx, &h->first);
     gb_cl_buffer_release(g->ctx, &h->table);
     h->capacity = 0;
+    h->allocated = 0;
 }
 
 gb_status gb_cl_hash_clear(gb_cl_graph *g, gb_cl_hash *h)
@@ -218,7 +249,7 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem 
     *count = 0;
     if (n == 0)
         return GB_OK;
-    if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &flags)) != GB_OK)
+    if ((st = scratch(g, S_FLAGS, (size_t)n * 4u, &flags)) != GB_OK)
         return st;
     cl_kernel k = g->kernels[K_HASH_FIRST];
     ARG(k, 0, rec_slot);
@@ -246,11 +277,6 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem 
     ARG(k, 7, p);
     st = launch(g, k, n);
 fail:
-    if (flags) {
-        /* The queue is in order, but the release must not free memory still in use. */
-        clFinish(g->ctx->queue);
-        gb_cl_buffer_release(g->ctx, &flags);
-    }
     return st;
 }
 
@@ -276,22 +302,20 @@ gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t ca
 {
     gb_status st = GB_OK;
     cl_mem rec_slot = NULL;
-    memset(h, 0, sizeof *h);
     *count = 0;
     if (capacity == 0) {
         capacity = 1;
         while (capacity < 2u * (uint64_t)n && capacity < (1u << 31))
             capacity <<= 1;
     }
-    if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &rec_slot)) != GB_OK)
-        return st;
+    if ((st = scratch(g, S_REC_SLOT, (size_t)n * 4u, &rec_slot)) != GB_OK)
+        goto fail;
     for (;;) {
         if ((st = gb_cl_hash_init(g, capacity, h)) != GB_OK)
             goto fail;
         st = gb_cl_hash_insert(g, h, keys, n, rec_slot);
         if (st != GB_TABLE_FULL)
             break;
-        gb_cl_hash_cleanup(g, h);
         if (capacity >= (1u << 31)) {
             st = gb_errorf(GB_TABLE_FULL, "hash table full at 2^31 slots for %u keys", n);
             goto fail;
@@ -303,14 +327,11 @@ gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t ca
         goto fail_table;
     if ((st = gb_cl_hash_compact(g, h, keys, rec_slot, n, ids, dense_keys, count)) != GB_OK)
         goto fail_table;
-    clFinish(g->ctx->queue);
-    gb_cl_buffer_release(g->ctx, &rec_slot);
     return GB_OK;
 fail_table:
     clFinish(g->ctx->queue);
-    gb_cl_hash_cleanup(g, h);
 fail:
-    gb_cl_buffer_release(g->ctx, &rec_slot);
+    gb_cl_hash_cleanup(g, h);
     return st;
 }
 
@@ -390,57 +411,113 @@ fail:
     return st;
 }
 
+/* Sets the arguments of a radix kernel: buffers in order, then the parameters (and the status
+ * word for hist and scatter). */
+static gb_status radix_args(gb_cl_graph *g, cl_kernel k, int nb, const cl_mem *b, gb_radix_params p, int status)
+{
+    gb_status st = GB_OK;
+    cl_uint i = 0;
+    for (; i < (cl_uint)nb; i++)
+        GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &b[i]), st, fail);
+    GB_CL_TRY(clSetKernelArg(k, i++, sizeof p, &p), st, fail);
+    if (status)
+        GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &g->status), st, fail);
+fail:
+    return st;
+}
+
+/* The radix passes for n items and keys 0..num_segments ("none"): that many bits, in passes
+ * of at most 8; chunks of up to 1024 items, so that the histograms (2^digit per chunk) stay a
+ * fraction of the items while small inputs still give every compute unit chunks. */
+static void radix_plan(uint32_t n, uint32_t num_segments, uint32_t *passes, uint32_t *digit, uint32_t *chunk,
+                       uint32_t *tiles)
+{
+    uint32_t bits = 1;
+    while (bits < 32 && (num_segments >> bits) != 0)
+        bits++;
+    *passes = (bits + GB_RADIX_MAX_BITS - 1u) / GB_RADIX_MAX_BITS;
+    *digit = (bits + *passes - 1u) / *passes;
+    uint32_t c = n / 256u;
+    *chunk = c < 256u ? 256u : c > 1024u ? 1024u : c;
+    *tiles = (uint32_t)(((uint64_t)n + *chunk - 1u) / *chunk);
+}
+
+double gb_cl_csr_bytes(uint32_t n, uint32_t num_segments)
+{
+    uint32_t passes, digit, chunk, tiles;
+    radix_plan(n, num_segments, &passes, &digit, &chunk, &tiles);
+    double hist = (double)tiles * (double)(1u << digit);
+    /* Each pass: the histogram reads the keys (4 B) and writes its counts, the scan reads and
+     * writes them, the scatter reads keys and values (4 B on the first pass, values being the
+     * indices) and writes both (8 B). Then the offsets read the keys (the 4 B the first pass
+     * did not read) and write 4 B per segment. */
+    double per_pass = 4.0 * n + 4.0 * hist + 8.0 * hist + 8.0 * n + 8.0 * n;
+    return passes * per_pass + 4.0 * ((double)num_segments + 1.0);
+}
+
 gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_segments, cl_mem offsets,
                           cl_mem items, uint32_t *count)
 {
     gb_status st = GB_OK;
-    cl_mem fill = NULL;
-    uint32_t zero = 0, code = 0, total = 0;
-    gb_graph_params p = params(n, 0, num_segments, 0);
+    uint32_t code = 0, zero = 0;
     if (count)
         *count = 0;
     if (num_segments == UINT32_MAX)
         return gb_errorf(GB_RANGE, "csr: %u segments is more than the ids allow", num_segments);
-    if ((st = gb_cl_buffer_fill(g->ctx, offsets, &zero, sizeof zero, ((size_t)num_segments + 1u) * 4u)) != GB_OK ||
-        (st = reset_status(g)) != GB_OK)
+    if (n == 0)
+        return gb_cl_buffer_fill(g->ctx, offsets, &zero, sizeof zero, ((size_t)num_segments + 1u) * 4u);
+    uint32_t passes, digit, chunk, tiles;
+    radix_plan(n, num_segments, &passes, &digit, &chunk, &tiles);
+    size_t hist_n = (size_t)tiles << digit;
+    if (hist_n >= UINT32_MAX)
+        return gb_errorf(GB_RANGE, "csr: %u items need too many radix histograms", n);
+    cl_mem keys[2], vals_tmp, hist;
+    if ((st = scratch(g, S_RADIX_KEYS0, (size_t)n * 4u, &keys[0])) != GB_OK ||
+        (st = scratch(g, S_RADIX_KEYS1, (size_t)n * 4u, &keys[1])) != GB_OK ||
+        (st = scratch(g, S_RADIX_VALS, (size_t)n * 4u, &vals_tmp)) != GB_OK ||
+        (st = scratch(g, S_RADIX_HIST, hist_n * 4u, &hist)) != GB_OK || (st = reset_status(g)) != GB_OK)
         return st;
-    if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)num_segments * 4u, NULL, &fill)) != GB_OK)
-        return st;
-    if ((st = gb_cl_buffer_fill(g->ctx, fill, &zero, sizeof zero, (size_t)num_segments * 4u)) != GB_OK)
-        goto fail;
-    cl_kernel k = g->kernels[K_CSR_COUNT];
-    ARG(k, 0, seg);
-    ARG(k, 1, offsets);
-    ARG(k, 2, p);
-    ARG(k, 3, g->status);
-    if ((st = launch(g, k, n)) != GB_OK || (st = read_status(g, &code)) != GB_OK)
-        goto fail;
-    if (code != GB_KERR_OK) {
-        st = gb_errorf(GB_RANGE, "csr: a segment id is not below %u", num_segments);
-        goto fail;
+    cl_mem key_in = seg, val_in = seg;
+    for (uint32_t pass = 0; pass < passes; pass++) {
+        /* Values alternate so that the last pass writes them into items. */
+        cl_mem key_out = keys[pass & 1u], val_out = ((passes - 1u - pass) & 1u) ? vals_tmp : items;
+        gb_radix_params p = {n, num_segments, pass * digit, digit, chunk, tiles, pass == 0 ? GB_RADIX_FIRST : 0u, 0};
+        if (p.shift + p.bits > 32u)
+            p.bits = 32u - p.shift;
+        cl_kernel k = g->kernels[K_RADIX_HIST];
+        if ((st = radix_args(g, k, 2, (cl_mem[]){key_in, hist}, p, 1)) != GB_OK || (st = launch(g, k, tiles)) != GB_OK)
+            goto fail;
+        if (pass == 0) {
+            if ((st = read_status(g, &code)) != GB_OK)
+                goto fail;
+            if (code != GB_KERR_OK) {
+                st = gb_errorf(GB_RANGE, "csr: a segment id is not below %u", num_segments);
+                goto fail;
+            }
+        }
+        if ((st = gb_cl_scan(g, hist, hist, (uint32_t)((size_t)tiles << p.bits), NULL)) != GB_OK)
+            goto fail;
+        k = g->kernels[K_RADIX_SCATTER];
+        if ((st = radix_args(g, k, 5, (cl_mem[]){key_in, val_in, hist, key_out, val_out}, p, 1)) != GB_OK ||
+            (st = launch(g, k, tiles)) != GB_OK)
+            goto fail;
+        key_in = key_out;
+        val_in = val_out;
     }
-    /* offsets[num_segments] is 0 before the scan, so afterwards it holds the total. */
-    if ((st = gb_cl_scan(g, offsets, offsets, num_segments + 1u, &total)) != GB_OK)
+    gb_radix_params p = {n, num_segments, 0, 1, chunk, tiles, 0, 0};
+    cl_kernel k = g->kernels[K_RADIX_OFFSETS];
+    if ((st = radix_args(g, k, 2, (cl_mem[]){key_in, offsets}, p, 0)) != GB_OK ||
+        (st = launch(g, k, (size_t)n + 1u)) != GB_OK)
         goto fail;
-    k = g->kernels[K_CSR_SCATTER];
-    ARG(k, 0, seg);
-    ARG(k, 1, offsets);
-    ARG(k, 2, fill);
-    ARG(k, 3, items);
-    ARG(k, 4, p);
-    if ((st = launch(g, k, n)) != GB_OK)
-        goto fail;
-    k = g->kernels[K_CSR_SORT];
-    ARG(k, 0, offsets);
-    ARG(k, 1, items);
-    ARG(k, 2, p);
-    if ((st = launch(g, k, num_segments)) != GB_OK)
-        goto fail;
-    if (count)
+    if (count) {
+        uint32_t total = 0;
+        GB_CL_TRY(clEnqueueReadBuffer(g->ctx->queue, offsets, CL_TRUE, (size_t)num_segments * 4u, 4u, &total, 0, NULL,
+                                      NULL),
+                  st, fail);
         *count = total;
+    }
 fail:
     clFinish(g->ctx->queue);
-    gb_cl_buffer_release(g->ctx, &fill);
     return st;
 }
 

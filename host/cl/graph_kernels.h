@@ -21,6 +21,10 @@ typedef struct gb_cl_graph gb_cl_graph;
 gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *options, gb_cl_graph **out);
 void gb_cl_graph_destroy(gb_cl_graph *g);
 
+/* Gives back the temporaries that the graph keeps between calls (the hash's slot list and flags,
+ * the radix sort's buffers), e.g. before a retry with less memory (DESIGN §7). */
+void gb_cl_graph_release_scratch(gb_cl_graph *g);
+
 /* Seconds spent in gb_cl_graph_create's build, and how many of its programs (one) came from
  * the program cache. */
 double gb_cl_graph_build_seconds(const gb_cl_graph *g);
@@ -28,11 +32,13 @@ int gb_cl_graph_cached_programs(const gb_cl_graph *g);
 
 /* An open-addressing table of 64-bit keys on the device (DESIGN §4): table[capacity] keys,
  * first[capacity] (first record of each slot), slot_ids[capacity] (dense id of each slot). The
- * caller owns the struct; gb_cl_hash_init() allocates the buffers and clears the table,
- * gb_cl_hash_cleanup() releases them (and accepts a zeroed struct). */
+ * caller owns the struct, zeroed before first use; gb_cl_hash_init() allocates the buffers (or
+ * keeps those of an earlier use when they are large enough: a table reused round after round
+ * costs no new pages) and clears the table, gb_cl_hash_cleanup() releases them. */
 typedef struct gb_cl_hash {
     cl_mem table, first, slot_ids;
-    uint32_t capacity; /* power of two */
+    uint32_t capacity;  /* power of two */
+    uint32_t allocated; /* slots the buffers hold (>= capacity) */
 } gb_cl_hash;
 
 /* capacity must be a power of two from 1 to 2^31 (GB_USAGE otherwise). */
@@ -59,11 +65,11 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem 
 /* After gb_cl_hash_compact(): ids[i] = dense id of keys[i], GB_ID_NONE when absent. */
 gb_status gb_cl_hash_lookup(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t n, cl_mem ids);
 
-/* The whole voxel/edge pipeline: initialises *h with capacity (0: the smallest power of two
- * ≥ 2n, the load factor ≤ 0.5 of DESIGN §4), inserts, and on GB_TABLE_FULL doubles the capacity
- * and starts over (up to 2^31 slots), then compacts. ids and dense_keys as in
- * gb_cl_hash_compact(). On success *h holds the table (gb_cl_hash_cleanup it); on failure it is
- * released. */
+/* The whole voxel/edge pipeline: initialises *h (zeroed, or holding a table of an earlier call
+ * to reuse) with capacity (0: the smallest power of two ≥ 2n, the load factor ≤ 0.5 of DESIGN
+ * §4), inserts, and on GB_TABLE_FULL doubles the capacity and starts over (up to 2^31 slots),
+ * then compacts. ids and dense_keys as in gb_cl_hash_compact(). On success *h holds the table
+ * (gb_cl_hash_cleanup it, or pass it again); on failure it is released. */
 gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t capacity, gb_cl_hash *h, cl_mem ids,
                             cl_mem dense_keys, uint32_t *count);
 
@@ -82,6 +88,10 @@ gb_status gb_cl_scan(gb_cl_graph *g, cl_mem in, cl_mem out, uint32_t n, uint32_t
  * out of range. */
 gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_segments, cl_mem offsets,
                           cl_mem items, uint32_t *count);
+
+/* Bytes that gb_cl_csr_build() moves through memory for n items and num_segments segments (its
+ * radix passes, histograms, scans and offsets): what `gbgi bench kernels` divides by the time. */
+double gb_cl_csr_bytes(uint32_t n, uint32_t num_segments);
 
 /* out[k * words + c] = in[items[k] * words + c] for k < n: reorders per-item arrays into CSR
  * order (words 32-bit words per item: 1 for ids, 4 for a float4). */

@@ -10,6 +10,7 @@
 #include "cl/buffer.h"
 #include "cl/check.h"
 #include "cl/graph_kernels.h"
+#include "cl/launch.h"
 #include "cl/program.h"
 #include "common/layout.h"
 #include "common/pack.h"
@@ -57,6 +58,8 @@ struct gb_gbgi_device {
     cl_mem pool[B_COUNT];     /* buffers kept from the previous round */
     size_t pool_size[B_COUNT];
     size_t size[B_COUNT];     /* sizes of the current round's buffers */
+    gb_cl_hash vh, eh;        /* voxel and edge tables, kept between rounds */
+    uint32_t last_voxels, last_edges, last_records; /* the previous round's counts: table sizes */
 };
 
 uint16_t gb_half_from_float(float f)
@@ -155,6 +158,10 @@ void gb_gbgi_device_destroy(gb_gbgi_device *dev)
             clReleaseKernel(dev->k[i]);
     if (dev->program)
         clReleaseProgram(dev->program);
+    if (dev->graph) {
+        gb_cl_hash_cleanup(dev->graph, &dev->vh);
+        gb_cl_hash_cleanup(dev->graph, &dev->eh);
+    }
     if (dev->ctx) {
         gb_cl_buffer_release(dev->ctx, &dev->materials);
         for (int i = 0; i < B_COUNT; i++)
@@ -199,14 +206,9 @@ static void arg_mems(arg_list *a, int n, const cl_mem *m)
 
 static gb_status launch(gb_gbgi_device *dev, cl_kernel k, uint32_t n, const char *name)
 {
-    if (n == 0)
-        return GB_OK;
-    size_t local = dev->local, global = ((size_t)n + local - 1) / local * local;
-    gb_status st = GB_OK;
-    GB_CL_TRY(clEnqueueNDRangeKernel(dev->ctx->queue, k, 1, NULL, &global, &local, 0, NULL, NULL), st, fail);
-    return GB_OK;
-fail:
-    gb_errorf(st, "gbgi: kernel %s failed", name);
+    gb_status st = gb_cl_launch(dev->ctx, k, n, dev->local);
+    if (st)
+        gb_errorf(st, "gbgi: kernel %s failed", name);
     return st;
 }
 
@@ -247,6 +249,20 @@ fail:
     return st;
 }
 
+/* Slots for a round's voxel or edge table of n keys: 3× the previous round's distinct keys per
+ * key times n (distinct keys grow at most linearly with the records, so the load stays near
+ * 1/3 or below; a full table is retried larger by gb_cl_hash_unique), at most the 2n of the
+ * first round, which knows nothing yet. */
+static uint32_t table_capacity(uint32_t last, uint32_t last_n, uint32_t n)
+{
+    uint64_t most = 2ull * n, want = last && last_n ? 3ull * last * n / last_n : most, cap = 1024;
+    if (want > most)
+        want = most;
+    while (cap < want && cap < (1ull << 31))
+        cap <<= 1;
+    return (uint32_t)cap;
+}
+
 static double tick(double *t)
 {
     double now = gb_time_now(), d = now - *t;
@@ -264,7 +280,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
     uint32_t n = rec->count, ns = smp->count;
     uint16_t *ebtb16 = NULL;
     float *out = NULL, *part = NULL;
-    gb_cl_hash vh = {0}, eh = {0};
+    gb_cl_hash *vh = &dev->vh, *eh = &dev->eh;
     double t = gb_time_now();
     arg_list a;
 
@@ -325,7 +341,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
         goto done;
     }
     uint32_t nv = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, 0, &vh, b[B_RECVOX], b[B_VKEYS], &nv)))
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, table_capacity(dev->last_voxels, dev->last_records, n), vh, b[B_RECVOX],
+                                b[B_VKEYS], &nv)))
         goto done;
     p.num_voxels = nv;
     if ((st = mk(dev, b, B_VOXOFF, 4 * ((size_t)nv + 1), NULL)) || (st = mk(dev, b, B_VOXRECS, 4 * (size_t)n, NULL)))
@@ -362,7 +379,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
     if ((st = gb_cl_edge_keys(dev->graph, b[B_RECVOX], b[B_RECNODE], n, b[B_EKEYS])))
         goto done;
     uint32_t ne = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, 0, &eh, b[B_RECEDGE], b[B_DEKEYS], &ne)))
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, table_capacity(dev->last_edges, dev->last_records, n), eh, b[B_RECEDGE],
+                                b[B_DEKEYS], &ne)))
         goto done;
     p.num_edges = ne;
     /* Record fields in voxel order (CSR permutation), so that the weights and the gather read
@@ -550,10 +568,16 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
     rs->voxels = nv;
     rs->nodes = nn;
     rs->edges = ne;
+    dev->last_voxels = nv;
+    dev->last_edges = ne;
+    dev->last_records = n;
     rs->stage[GB_STAGE_FILM] += tick(&t);
 done:
-    gb_cl_hash_cleanup(dev->graph, &vh);
-    gb_cl_hash_cleanup(dev->graph, &eh);
+    if (st != GB_OK) {
+        gb_cl_hash_cleanup(dev->graph, vh);
+        gb_cl_hash_cleanup(dev->graph, eh);
+        gb_cl_graph_release_scratch(dev->graph);
+    }
     /* Keep the buffers for the next round; after a failure give everything back, so that a
      * halved round starts from free memory (DESIGN §7). */
     for (int i = 0; i < B_COUNT; i++) {

@@ -327,6 +327,10 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
         if (atomic_load(&failed))
             continue;
         uint64_t r = 0, nonfinite_row = 0;
+        /* The row's records through a local copy of its header: rows[] is one array, and the
+         * threads' neighbouring headers share cache lines (writing count in place made every
+         * record a cache-line transfer between the cores: ~20% of pass 1). */
+        gb_records row = rows[y];
         /* Camera rays as 16-wide Embree packets (coherent: 3.6–4.4× faster than single rays,
          * DEPENDENCIES.md), each sample index s over the row in turn; the rest of every path is
          * traced with single rays. The order is fixed, so the records are too. */
@@ -354,7 +358,7 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
                     int x = x0 + i;
                     uint32_t j = ((uint32_t)y * W + x) * spp + s;
                     gb_vec3 chain, pix = gb_v3s(0.0f);
-                    e = trace_path(tr, o, g, rng[i], org[i], dir[i], hits[i], &rows[y], &smp->first[j], &chain,
+                    e = trace_path(tr, o, g, rng[i], org[i], dir[i], hits[i], &row, &smp->first[j], &chain,
                                    &smp->bsdf[j], &pix, &r);
                     set3(smp->chain, j, chain);
                     if (gb_vec3_is_finite(pix)) {
@@ -368,6 +372,7 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
                 }
             }
         }
+        rows[y] = row;
         if (e)
             atomic_store(&failed, (int)e);
         atomic_fetch_add(&ray_total, r);

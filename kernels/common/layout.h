@@ -29,4 +29,21 @@ typedef struct gb_graph_params {
     gb_u32 num_channels; /* floats per item in segmented sums; bins per voxel in the sweep */
 } gb_graph_params;       /* 16 bytes */
 
+/* CSR by a stable LSD radix sort of segment ids (graph/csr.cl): each work-item owns a chunk
+ * of items and a private histogram of 2^bits digits; at most 8 bits a pass. */
+#define GB_RADIX_MAX_BITS 8u
+#define GB_RADIX_FIRST 1u /* flags: this pass reads the segment ids and makes the values */
+
+/* Parameters of one radix-sort pass, passed by value. */
+typedef struct gb_radix_params {
+    gb_u32 n;            /* items */
+    gb_u32 num_segments; /* valid segment ids are 0..num_segments-1; "none" sorts as num_segments */
+    gb_u32 shift;        /* the digit's lowest bit */
+    gb_u32 bits;         /* the digit's width, 1..GB_RADIX_MAX_BITS */
+    gb_u32 chunk;        /* items per work-item */
+    gb_u32 tiles;        /* work-items: ceil(n / chunk) */
+    gb_u32 flags;        /* GB_RADIX_FIRST */
+    gb_u32 pad;
+} gb_radix_params;       /* 32 bytes */
+
 #endif

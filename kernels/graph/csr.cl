@@ -1,102 +1,86 @@
 /* SPDX-License-Identifier: MIT */
-/* CSR by segment (DESIGN §4): a counting sort of item indices by segment id, each segment then
- * put in item order, so that later sums over a segment run in record order whatever thread won
- * an atomic. Steps: gb_csr_count, an exclusive scan of the counts (graph/scan.cl) into offsets,
- * gb_csr_scatter, gb_csr_sort. */
+/* CSR by segment (DESIGN §4): a stable LSD radix sort of the items by segment id, so that each
+ * segment lists its items in item order and later sums over a segment run in record order
+ * whatever the schedule; no atomics (integer or float) decide any result. A pass is
+ * gb_radix_hist, an exclusive scan of the histograms (graph/scan.cl) and gb_radix_scatter;
+ * passes cover the bits of num_segments, 8 at a time; gb_radix_offsets then reads the segment
+ * starts off the sorted keys. Every kernel streams: each work-item reads its chunk in order and
+ * writes at most 2^bits output streams. */
 #include "common/layout.h"
 #include "common/pack.h"
 
-/* Reads: seg[0..p.n) (segment of each item, GB_ID_NONE = none). Writes: counts[s] += 1 (integer
- * atomics: the counts do not depend on order); status GB_KERR_BAD_INDEX for s >= p.num_segments. */
-__kernel void gb_csr_count(const __global uint *seg, __global uint *counts, gb_graph_params p,
-                           __global uint *status)
+/* The sort key of item i in a radix pass: the segment id on the first pass (GB_ID_NONE, and an
+ * id out of range, which also sets status GB_KERR_BAD_INDEX, sort last as p.num_segments), the
+ * previous pass's output after. */
+GB_FN uint gb_radix_key(const __global uint *keys, uint i, gb_radix_params p, __global uint *status)
 {
-    uint i = get_global_id(0);
-    if (i >= p.n)
-        return;
-    uint s = seg[i];
-    if (s == GB_ID_NONE)
-        return;
-    if (s >= p.num_segments) {
+    uint k = keys[i];
+    if (!(p.flags & GB_RADIX_FIRST))
+        return k;
+    if (k == GB_ID_NONE)
+        return p.num_segments;
+    if (k >= p.num_segments) {
         atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_BAD_INDEX);
-        return;
+        return p.num_segments;
     }
-    atomic_inc(&counts[s]);
+    return k;
 }
 
-/* Reads: seg, offsets (exclusive scan of counts). Writes: items[offsets[s] + k] = i for the k-th
- * item that reached segment s (k depends on thread order; gb_csr_sort restores item order), and
- * fill[s] (zeroed by the host) counts the items placed. */
-__kernel void gb_csr_scatter(const __global uint *seg, const __global uint *offsets, __global uint *fill,
-                             __global uint *items, gb_graph_params p)
+/* Reads: keys of chunk t. Writes: hist[d * p.tiles + t] = items of the chunk whose digit is d
+ * (digit-major, so that one exclusive scan of hist gives every chunk its place per digit). */
+__kernel void gb_radix_hist(const __global uint *keys, __global uint *hist, gb_radix_params p, __global uint *status)
 {
-    uint i = get_global_id(0);
-    if (i >= p.n)
+    uint t = get_global_id(0);
+    if (t >= p.tiles)
         return;
-    uint s = seg[i];
-    if (s == GB_ID_NONE || s >= p.num_segments)
-        return;
-    items[offsets[s] + atomic_inc(&fill[s])] = i;
+    uint count[1u << GB_RADIX_MAX_BITS];
+    uint radix = 1u << p.bits, mask = radix - 1u;
+    for (uint d = 0; d < radix; d++)
+        count[d] = 0;
+    uint b = t * p.chunk, e = min(b + p.chunk, p.n);
+    for (uint i = b; i < e; i++)
+        count[(gb_radix_key(keys, i, p, status) >> p.shift) & mask]++;
+    for (uint d = 0; d < radix; d++)
+        hist[d * p.tiles + t] = count[d];
 }
 
-/* Reads/writes: items[offsets[s] .. offsets[s+1]) sorted ascending, one work-item per segment:
- * insertion sort for short segments (the common case: a few samples per voxel or edge), heap sort
- * beyond 32 so that one huge segment (all records in one voxel) stays O(m log m). */
-__kernel void gb_csr_sort(const __global uint *offsets, __global uint *items, gb_graph_params p)
+/* Reads: keys_in, vals_in (ignored on the first pass, whose values are the item indices), and
+ * offs, the exclusive scan of gb_radix_hist. Writes: keys_out and vals_out, the chunk's items
+ * moved to their digit's place in order: a stable pass, so after the last one every segment
+ * lists its items in item order, whatever the device's schedule. */
+__kernel void gb_radix_scatter(const __global uint *keys_in, const __global uint *vals_in, const __global uint *offs,
+                               __global uint *keys_out, __global uint *vals_out, gb_radix_params p,
+                               __global uint *status)
 {
-    uint s = get_global_id(0);
-    if (s >= p.num_segments)
+    uint t = get_global_id(0);
+    if (t >= p.tiles)
         return;
-    uint b = offsets[s], m = offsets[s + 1u] - b;
-    __global uint *a = items + b;
-    if (m <= 32u) {
-        for (uint i = 1; i < m; i++) {
-            uint v = a[i];
-            uint j = i;
-            while (j > 0 && a[j - 1u] > v) {
-                a[j] = a[j - 1u];
-                j--;
-            }
-            a[j] = v;
-        }
+    uint pos[1u << GB_RADIX_MAX_BITS];
+    uint radix = 1u << p.bits, mask = radix - 1u;
+    for (uint d = 0; d < radix; d++)
+        pos[d] = offs[d * p.tiles + t];
+    uint b = t * p.chunk, e = min(b + p.chunk, p.n);
+    for (uint i = b; i < e; i++) {
+        uint k = gb_radix_key(keys_in, i, p, status);
+        uint q = pos[(k >> p.shift) & mask]++;
+        keys_out[q] = k;
+        vals_out[q] = (p.flags & GB_RADIX_FIRST) ? i : vals_in[i];
+    }
+}
+
+/* Reads: keys[0..p.n), sorted. Writes: offsets[s] for s = 0..p.num_segments, the first position
+ * whose key is >= s; work-item k (0..p.n) writes the segments in (keys[k-1], keys[k]], so every
+ * entry is written once and the items without a segment (key num_segments) come after
+ * offsets[num_segments]. */
+__kernel void gb_radix_offsets(const __global uint *keys, __global uint *offsets, gb_radix_params p)
+{
+    uint k = get_global_id(0);
+    if (k > p.n)
         return;
-    }
-    /* Heap sort: build a max-heap, then move the maximum to the end m-1 times. */
-    for (uint start = m / 2u; start-- > 0;) {
-        uint root = start;
-        for (;;) {
-            uint child = 2u * root + 1u;
-            if (child >= m)
-                break;
-            if (child + 1u < m && a[child] < a[child + 1u])
-                child++;
-            if (a[root] >= a[child])
-                break;
-            uint t = a[root];
-            a[root] = a[child];
-            a[child] = t;
-            root = child;
-        }
-    }
-    for (uint end = m - 1u; end > 0; end--) {
-        uint t = a[0];
-        a[0] = a[end];
-        a[end] = t;
-        uint root = 0;
-        for (;;) {
-            uint child = 2u * root + 1u;
-            if (child >= end)
-                break;
-            if (child + 1u < end && a[child] < a[child + 1u])
-                child++;
-            if (a[root] >= a[child])
-                break;
-            uint u = a[root];
-            a[root] = a[child];
-            a[child] = u;
-            root = child;
-        }
-    }
+    uint lo = k == 0 ? 0u : keys[k - 1u] + 1u;
+    uint hi = k == p.n ? p.num_segments : keys[k];
+    for (uint s = lo; s <= hi; s++)
+        offsets[s] = k;
 }
 
 /* Reads: in (p.num_channels 32-bit words per item), items[0..p.n). Writes: out[k] = in[items[k]]

@@ -30,7 +30,9 @@ __kernel void gb_hash_insert(const __global ulong *keys, __global ulong *table, 
         return;
     ulong key = keys[i];
     uint slot = GB_ID_NONE;
-    if (key != GB_KEY_EMPTY) {
+    /* Once some key found the table full the pass is void (the host retries larger): the rest
+     * skip their probes, so that a too-small table costs one sweep, not one per key. */
+    if (key != GB_KEY_EMPTY && *(volatile __global uint *)status == GB_KERR_OK) {
         slot = gb_hash_insert_key(table, p.mask, key);
         if (slot == GB_ID_NONE)
             atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_TABLE_FULL);

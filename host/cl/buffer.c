@@ -49,6 +49,30 @@ fail:
     return st;
 }
 
+gb_status gb_cl_buffer_map_write(gb_cl_context *ctx, cl_mem buf, size_t size, void **ptr)
+{
+    gb_status st = GB_OK;
+    cl_int err = CL_SUCCESS;
+    *ptr = NULL;
+    if (size == 0)
+        return GB_OK;
+    GB_CL_TRY_PAR(*ptr = clEnqueueMapBuffer(ctx->queue, buf, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, size, 0, NULL,
+                                            NULL, &err),
+                  err, st, fail);
+fail:
+    return st;
+}
+
+gb_status gb_cl_buffer_unmap(gb_cl_context *ctx, cl_mem buf, void *ptr)
+{
+    gb_status st = GB_OK;
+    if (!ptr)
+        return GB_OK;
+    GB_CL_TRY(clEnqueueUnmapMemObject(ctx->queue, buf, ptr, 0, NULL, NULL), st, fail);
+fail:
+    return st;
+}
+
 gb_status gb_cl_buffer_read(gb_cl_context *ctx, cl_mem buf, size_t size, void *dst)
 {
     gb_status st = GB_OK;

@@ -24,6 +24,13 @@ void gb_cl_buffer_release(gb_cl_context *ctx, cl_mem *buf);
 gb_status gb_cl_buffer_write(gb_cl_context *ctx, cl_mem buf, size_t size, const void *src);
 gb_status gb_cl_buffer_read(gb_cl_context *ctx, cl_mem buf, size_t size, void *dst);
 
+/* Maps size bytes at offset 0 for writing only (the old contents are discarded), blocking; on
+ * a device that shares host memory (PoCL) this is the buffer itself, so filling it costs one
+ * copy instead of a host copy plus a transfer. Unmap with gb_cl_buffer_unmap() before any kernel
+ * uses the buffer. size 0 maps nothing (*ptr = NULL, GB_OK). */
+gb_status gb_cl_buffer_map_write(gb_cl_context *ctx, cl_mem buf, size_t size, void **ptr);
+gb_status gb_cl_buffer_unmap(gb_cl_context *ctx, cl_mem buf, void *ptr);
+
 /* Fills size bytes (a multiple of pattern_size, which is 1, 2, 4, 8 or 16) with a pattern. */
 gb_status gb_cl_buffer_fill(gb_cl_context *ctx, cl_mem buf, const void *pattern, size_t pattern_size,
                             size_t size);

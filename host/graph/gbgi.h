@@ -103,9 +103,11 @@ void gb_graph_free(gb_graph *g);
 
 /* Pass 1 (host, Embree): spp camera paths per pixel with defensive continuation sampling. Adds
  * emission seen directly (or through specular chains) to sums (3 doubles per pixel). rows is a
- * caller-owned scratch array of o->height record sets, and rec and smp are overwritten: all
- * three keep their memory from round to round (free them with gb_records_free and
- * gb_samples_free at the end). */
+ * caller-owned array of o->height record sets that receives the records row by row; record r
+ * of row y is record number (records of rows 0..y-1) + r, the numbering of smp->first. When rec
+ * is not NULL it also gets all records concatenated in that order (the host reference's input;
+ * the device uploads the rows as they are). rows, rec and smp keep their memory from round to
+ * round (free them with gb_records_free and gb_samples_free at the end). */
 gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, uint64_t seed,
                         uint32_t spp, gb_records *rows, gb_records *rec, gb_samples *smp, double *sums,
                         uint64_t *rays, uint64_t *nonfinite);

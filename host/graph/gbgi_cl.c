@@ -3,6 +3,7 @@
 #include "graph/gbgi_cl.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -251,16 +252,46 @@ fail:
 
 /* Slots for a round's voxel or edge table of n keys: 3× the previous round's distinct keys per
  * key times n (distinct keys grow at most linearly with the records, so the load stays near
- * 1/3 or below; a full table is retried larger by gb_cl_hash_unique), at most the 2n of the
- * first round, which knows nothing yet. */
-static uint32_t table_capacity(uint32_t last, uint32_t last_n, uint32_t n)
+ * 1/3 or below; a full table is retried larger by gb_cl_hash_unique, and a retry costs about
+ * one pass, since the insert kernel stops probing once the table is full), else first_guess,
+ * and never more than the 2n that holds every key at load ≤ 0.5. */
+static uint32_t table_capacity(uint32_t last, uint32_t last_n, uint32_t n, uint64_t first_guess)
 {
-    uint64_t most = 2ull * n, want = last && last_n ? 3ull * last * n / last_n : most, cap = 1024;
+    uint64_t most = 2ull * n, want = last && last_n ? 3ull * last * n / last_n : first_guess, cap = 1024;
     if (want > most)
         want = most;
     while (cap < want && cap < (1ull << 31))
         cap <<= 1;
     return (uint32_t)cap;
+}
+
+/* Buffer i of the round (n records of elem bytes) filled with one field of the rows: the field
+ * at byte offset field of gb_records, each row copied to its base. */
+static gb_status upload_rows(gb_gbgi_device *dev, cl_mem *b, int i, const gb_records *rows, uint32_t num_rows,
+                             const uint32_t *base, size_t field, size_t elem, uint32_t n)
+{
+    void *map = NULL;
+    gb_status st = mk(dev, b, i, elem * n, NULL);
+    if (st || (st = gb_cl_buffer_map_write(dev->ctx, b[i], elem * n, &map)))
+        return st;
+#pragma omp parallel for schedule(dynamic, 4)
+    for (uint32_t y = 0; y < num_rows; y++) {
+        const void *src;
+        memcpy(&src, (const char *)&rows[y] + field, sizeof src);
+        if (rows[y].count)
+            memcpy((char *)map + elem * base[y], src, elem * rows[y].count);
+    }
+    return gb_cl_buffer_unmap(dev->ctx, b[i], map);
+}
+
+/* The first round's voxel table: voxels cover about voxel_px² pixels each on every surface
+ * that paths reach, so 4 slots per pixel (at least 2^16) holds the scenes measured (the
+ * Cornell box: 0.9 voxels per pixel at 128², 2 px; the suite's bleeding: 1.3 at 96²) at load
+ * ≤ 1/3; more voxels cost one retry. */
+static uint64_t first_voxel_guess(uint32_t num_samples, uint32_t spp)
+{
+    uint64_t px = spp ? num_samples / spp : num_samples;
+    return px * 4u > 65536u ? px * 4u : 65536u;
 }
 
 static double tick(double *t)
@@ -270,50 +301,79 @@ static double tick(double *t)
     return d;
 }
 
-gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const gb_samples *smp,
+gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint32_t num_rows, const gb_samples *smp,
                                gb_gbgi_params p, uint32_t max_slices, double *sums, gb_gbgi_round_stats *rs)
 {
     cl_mem b[B_COUNT];
     memset(b, 0, sizeof b);
     memset(rs, 0, sizeof *rs);
     gb_status st = GB_OK;
-    uint32_t n = rec->count, ns = smp->count;
-    uint16_t *ebtb16 = NULL;
+    uint32_t n = 0, ns = smp->count;
+    uint32_t *base = NULL;
     float *out = NULL, *part = NULL;
     gb_cl_hash *vh = &dev->vh, *eh = &dev->eh;
     double t = gb_time_now();
     arg_list a;
 
-    /* Upload: eb and tb as halves, scaled so that the largest value is ~1024 (half keeps 11
-     * bits of mantissa from 6e-5 to 65504 of the scale; see tests for the precision). */
-    float eb_max = 0.0f, tb_max = 0.0f;
-    for (size_t i = 0; i < (size_t)n * 3; i++) {
-        eb_max = fmaxf(eb_max, fabsf(rec->eb[i]));
-        tb_max = fmaxf(tb_max, fabsf(rec->tb[i]));
-    }
-    p.eb_scale = eb_max > 0.0f && isfinite(eb_max) ? eb_max / 1024.0f : 1.0f;
-    p.tb_scale = tb_max > 0.0f && isfinite(tb_max) ? tb_max / 1024.0f : 1.0f;
-    ebtb16 = gb_malloc_array((size_t)n * 6 + 2, sizeof(uint16_t));
+    /* Upload: each field's rows copied straight into the mapped device buffer, in parallel
+     * (one copy; on PoCL the mapping is the buffer itself). eb and tb go as halves, scaled so
+     * that the largest value is ~1024 (half keeps 11 bits of mantissa from 6e-5 to 65504 of the
+     * scale; see tests for the precision). */
+    base = gb_malloc_array((size_t)num_rows + 1u, sizeof(uint32_t));
     out = gb_malloc_array((size_t)ns * 4 + 4, sizeof(float));
-    if (!ebtb16 || !out) {
-        st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for %u records", n);
+    if (!base || !out) {
+        st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for %u pixel samples", ns);
         goto done;
     }
-    for (size_t i = 0; i < (size_t)n; i++)
-        for (int c = 0; c < 3; c++) {
-            ebtb16[6 * i + c] = gb_half_from_float(rec->eb[3 * i + c] / p.eb_scale);
-            ebtb16[6 * i + 3 + c] = gb_half_from_float(rec->tb[3 * i + c] / p.tb_scale);
+    for (uint32_t y = 0; y < num_rows; y++) {
+        base[y] = n;
+        n += rows[y].count; /* below 2^32: gb_gbgi_pass1 checked */
+    }
+    base[num_rows] = n;
+    float eb_max = 0.0f, tb_max = 0.0f;
+#pragma omp parallel for schedule(dynamic, 4) reduction(max : eb_max, tb_max)
+    for (uint32_t y = 0; y < num_rows; y++)
+        for (size_t i = 0; i < (size_t)rows[y].count * 3; i++) {
+            eb_max = fmaxf(eb_max, fabsf(rows[y].eb[i]));
+            tb_max = fmaxf(tb_max, fabsf(rows[y].tb[i]));
         }
+    p.eb_scale = eb_max > 0.0f && isfinite(eb_max) ? eb_max / 1024.0f : 1.0f;
+    p.tb_scale = tb_max > 0.0f && isfinite(tb_max) ? tb_max / 1024.0f : 1.0f;
     p.num_records = n;
     p.num_samples = ns;
     p.num_materials = dev->num_materials;
-    if ((st = mk(dev, b, B_POS, 12 * (size_t)n, rec->pos)) || (st = mk(dev, b, B_NOCT, 4 * (size_t)n, rec->n_oct)) ||
-        (st = mk(dev, b, B_WOOCT, 4 * (size_t)n, rec->wo_oct)) || (st = mk(dev, b, B_MAT, 4 * (size_t)n, rec->mat)) ||
-        (st = mk(dev, b, B_ALB, 4 * (size_t)n, rec->albedo)) ||
-        (st = mk(dev, b, B_WLOCT, 4 * (size_t)n, rec->wl_oct)) || (st = mk(dev, b, B_LL, 12 * (size_t)n, rec->ll)) ||
-        (st = mk(dev, b, B_WBOCT, 4 * (size_t)n, rec->wb_oct)) ||
-        (st = mk(dev, b, B_INVQB, 4 * (size_t)n, rec->inv_qb)) || (st = mk(dev, b, B_EBTB, 12 * (size_t)n, ebtb16)) || (st = mk(dev, b, B_FIRST, 4 * (size_t)ns, smp->first)) ||
-        (st = mk(dev, b, B_CHAIN, 12 * (size_t)ns, smp->chain)) ||
+    static const struct {
+        int buf;
+        size_t field, elem;
+    } fields[] = {
+        {B_POS, offsetof(gb_records, pos), 12},        {B_NOCT, offsetof(gb_records, n_oct), 4},
+        {B_WOOCT, offsetof(gb_records, wo_oct), 4},    {B_MAT, offsetof(gb_records, mat), 4},
+        {B_ALB, offsetof(gb_records, albedo), 4},      {B_WLOCT, offsetof(gb_records, wl_oct), 4},
+        {B_LL, offsetof(gb_records, ll), 12},          {B_WBOCT, offsetof(gb_records, wb_oct), 4},
+        {B_INVQB, offsetof(gb_records, inv_qb), 4},
+    };
+    for (size_t f = 0; f < sizeof fields / sizeof fields[0]; f++)
+        if ((st = upload_rows(dev, b, fields[f].buf, rows, num_rows, base, fields[f].field, fields[f].elem, n)))
+            goto done;
+    {
+        uint16_t *h = NULL;
+        if ((st = mk(dev, b, B_EBTB, 12 * (size_t)n, NULL)) ||
+            (st = gb_cl_buffer_map_write(dev->ctx, b[B_EBTB], 12 * (size_t)n, (void **)&h)))
+            goto done;
+#pragma omp parallel for schedule(dynamic, 4)
+        for (uint32_t y = 0; y < num_rows; y++) {
+            const gb_records *r = &rows[y];
+            uint16_t *o = h + 6 * (size_t)base[y];
+            for (size_t i = 0; i < r->count; i++)
+                for (int c = 0; c < 3; c++) {
+                    o[6 * i + c] = gb_half_from_float(r->eb[3 * i + c] / p.eb_scale);
+                    o[6 * i + 3 + c] = gb_half_from_float(r->tb[3 * i + c] / p.tb_scale);
+                }
+        }
+        if ((st = gb_cl_buffer_unmap(dev->ctx, b[B_EBTB], h)))
+            goto done;
+    }
+    if ((st = mk(dev, b, B_FIRST, 4 * (size_t)ns, smp->first)) || (st = mk(dev, b, B_CHAIN, 12 * (size_t)ns, smp->chain)) ||
         (st = mk(dev, b, B_SBSDF, sizeof(gb_bsdf) * (size_t)ns, smp->bsdf)))
         goto done;
     uint32_t zero = 0;
@@ -341,7 +401,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
         goto done;
     }
     uint32_t nv = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, table_capacity(dev->last_voxels, dev->last_records, n), vh, b[B_RECVOX],
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, table_capacity(dev->last_voxels, dev->last_records, n,
+                                                               first_voxel_guess(ns, p.spp)), vh, b[B_RECVOX],
                                 b[B_VKEYS], &nv)))
         goto done;
     p.num_voxels = nv;
@@ -379,7 +440,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const
     if ((st = gb_cl_edge_keys(dev->graph, b[B_RECVOX], b[B_RECNODE], n, b[B_EKEYS])))
         goto done;
     uint32_t ne = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, table_capacity(dev->last_edges, dev->last_records, n), eh, b[B_RECEDGE],
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, table_capacity(dev->last_edges, dev->last_records, n, 2ull * n), eh, b[B_RECEDGE],
                                 b[B_DEKEYS], &ne)))
         goto done;
     p.num_edges = ne;
@@ -590,7 +651,7 @@ done:
             gb_cl_buffer_release(dev->ctx, &dev->pool[i]);
         }
     }
-    gb_free(ebtb16);
+    gb_free(base);
     gb_free(out);
     gb_free(part);
     return st;

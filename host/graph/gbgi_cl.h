@@ -27,12 +27,12 @@ typedef struct gb_gbgi_round_stats {
     double stage[GB_STAGE_COUNT];
 } gb_gbgi_round_stats;
 
-/* Uploads the round's records (64 bytes each on the device: eb and tb as half floats) and
- * samples, builds the graph, runs up to max_slices transfer slices and the primary gather, and
+/* Uploads the round's records, num_rows sets numbered in order as gb_gbgi_pass1() leaves them
+ * (64 bytes each on the device: eb and tb as half floats), and samples, builds the graph, runs up to max_slices transfer slices and the primary gather, and
  * adds each sample's colour to sums (3 doubles per pixel; sample j belongs to pixel j / spp).
  * Device allocation failures return GB_DEVICE_OOM with everything released, so that the caller
  * can halve the round (DESIGN §7). */
-gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rec, const gb_samples *smp,
+gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint32_t num_rows, const gb_samples *smp,
                                gb_gbgi_params params, uint32_t max_slices, double *sums, gb_gbgi_round_stats *rs);
 
 /* Converts a float to an IEEE half (round to nearest even; overflow to ±inf, NaN kept). */

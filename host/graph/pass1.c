@@ -384,18 +384,27 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
         st = (gb_status)atomic_load(&failed);
         goto done;
     }
-    /* Concatenate rows in order: record numbering does not depend on the thread schedule. */
-    rec->count = 0;
+    /* Records are numbered over the rows in order, so that the numbering does not depend on the
+     * thread schedule; rec (the host reference's input) gets them concatenated. */
+    uint64_t base = 0;
     for (int y = 0; y < H; y++) {
-        uint32_t base = rec->count;
-        if ((st = append_records(rec, &rows[y])))
-            goto done;
         for (int x = 0; x < W; x++)
             for (uint32_t s = 0; s < spp; s++) {
                 uint32_t j = ((uint32_t)y * W + x) * spp + s;
                 if (smp->first[j] != GB_ID_NONE)
-                    smp->first[j] += base;
+                    smp->first[j] += (uint32_t)base;
             }
+        base += rows[y].count;
+        if (base >= GB_ID_NONE) {
+            st = gb_errorf(GB_NOMEM, "gbgi: too many hit records (%llu) in one round", (unsigned long long)base);
+            goto done;
+        }
+    }
+    if (rec) {
+        rec->count = 0;
+        for (int y = 0; y < H; y++)
+            if ((st = append_records(rec, &rows[y])))
+                goto done;
     }
 done:
     return st;

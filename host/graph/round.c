@@ -198,9 +198,12 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         for (size_t i = 0; i < npx * 3; i++)
             sums[i] = 0.0;
         grid_init(&grid, tr, o, voxel_px, seed_r);
-        st = gb_gbgi_pass1(tr, o, g, seed_r, spp_r, rows, &rec, &smp, sums, &rs->rays, &rs->nonfinite);
+        st = gb_gbgi_pass1(tr, o, g, seed_r, spp_r, rows, dev ? NULL : &rec, &smp, sums, &rs->rays, &rs->nonfinite);
         ta = gb_time_now();
         gs->stage[GB_STAGE_PASS1] += ta - tr0;
+        uint64_t nrec = 0; /* this round's records (rec holds them only for the host reference) */
+        for (int y = 0; y < o->height; y++)
+            nrec += rows[y].count;
         uint32_t max_slices = o->max_depth > 2 ? (uint32_t)(o->max_depth - 2) : 0u;
         uint32_t slices = 0, nvox = 0, nedge = 0, nnode = 0;
         if (!st && dev) {
@@ -210,7 +213,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             grid.seed_hi = (uint32_t)(seed_r >> 32);
             grid.flags = g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u;
             gb_gbgi_round_stats drs;
-            st = gb_gbgi_device_round(dev, &rec, &smp, grid, max_slices, sums, &drs);
+            st = gb_gbgi_device_round(dev, rows, (uint32_t)o->height, &smp, grid, max_slices, sums, &drs);
             for (int k = 0; k < GB_STAGE_COUNT; k++)
                 gs->stage[k] += drs.stage[k];
             slices = drs.slices;
@@ -243,17 +246,17 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         double td = gb_time_now();
         if (!st) {
             gb_film_add_sums(film, sums, spp_r);
-            gs->records += rec.count;
+            gs->records += nrec;
             gs->voxels += nvox;
             gs->edges += nedge;
             gs->nodes += nnode;
             gs->slices = slices;
-            uint64_t host_bytes = (uint64_t)rec.count * GB_BYTES_PER_RECORD_ROUND +
+            uint64_t host_bytes = nrec * GB_BYTES_PER_RECORD_ROUND +
                                   (uint64_t)smp.count * GB_BYTES_PER_SAMPLE + npx * 3 * sizeof(double) * 2;
             if (host_bytes > gs->peak_host_bytes)
                 gs->peak_host_bytes = host_bytes;
             if (smp.count)
-                recs_per_sample = (double)rec.count / smp.count;
+                recs_per_sample = (double)nrec / smp.count;
         }
         gb_graph_free(&gr);
         if (st)

@@ -147,19 +147,22 @@ GB_FN gb_u64 gb_gbgi_voxel_key(gb_gbgi_params p, gb_vec3 pos, gb_vec3 n, gb_u32 
      * indices stay inside the key's 2^14. Level = the first whose cell·√2 reaches the target. */
     float s = gb_fmaxf(p.level_scale, 1.0f / 8192.0f);
     float t2 = s * s * d2;
+    /* Fixed-count loops without early exits (the cell grows monotonically, so counting the
+     * levels whose cell is still too small gives the first one that is not): straight-line
+     * code that the OpenCL compilers vectorise across work-items, and the same float
+     * operations as a search that stops early. */
     gb_u32 level = 0u;
     float h = p.h0;
-    while (level < GB_PACK_LEVEL_MAX && 2.0f * h * h < t2) {
+    for (gb_u32 l = 0u; l < GB_PACK_LEVEL_MAX; l++) {
+        level += 2.0f * h * h < t2 ? 1u : 0u;
         h *= 2.0f;
-        level++;
     }
-    float inv_h = 1.0f / p.h0;
-    for (gb_u32 l = 0u; l < level; l++)
-        inv_h *= 0.5f;
-    /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
-    float scale = 1.0f;
-    for (gb_u32 l = level; l < GB_PACK_LEVEL_MAX; l++)
-        scale *= 2.0f;
+    float inv_h = 1.0f / p.h0, scale = 1.0f;
+    for (gb_u32 l = 0u; l < GB_PACK_LEVEL_MAX; l++) {
+        inv_h *= l < level ? 0.5f : 1.0f;
+        /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
+        scale *= l >= level ? 2.0f : 1.0f;
+    }
     float jx = p.jitter[0] * scale, jy = p.jitter[1] * scale, jz = p.jitter[2] * scale;
     jx -= gb_floorf(jx);
     jy -= gb_floorf(jy);

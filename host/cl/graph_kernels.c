@@ -84,7 +84,8 @@ static gb_status read_status(gb_cl_graph *g, uint32_t *code)
     return gb_cl_buffer_read(g->ctx, g->status, sizeof *code, code);
 }
 
-gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *options, gb_cl_graph **out)
+static gb_status graph_create(gb_cl_context *ctx, size_t local_size, const char *options, cl_program program,
+                              gb_cl_graph **out)
 {
     gb_status st = GB_OK;
     *out = NULL;
@@ -101,6 +102,11 @@ gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *
     double t0 = now_s();
     for (int i = 0; i < P_COUNT; i++) {
         int hit = 0;
+        if (program) {
+            GB_CL_TRY(clRetainProgram(program), st, fail);
+            g->programs[i] = program;
+            continue;
+        }
         if ((st = gb_cl_program_build(ctx, program_names[i], options, &hit, &g->programs[i])) != GB_OK)
             goto fail;
         g->cached += hit;
@@ -119,6 +125,16 @@ gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *
 fail:
     gb_cl_graph_destroy(g);
     return st;
+}
+
+gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *options, gb_cl_graph **out)
+{
+    return graph_create(ctx, local_size, options, NULL, out);
+}
+
+gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_program program, gb_cl_graph **out)
+{
+    return graph_create(ctx, local_size, NULL, program, out);
 }
 
 /* Buffer i of the scratch pool with room for at least bytes (grown, never shrunk). */

@@ -21,6 +21,12 @@ typedef struct gb_cl_graph gb_cl_graph;
 gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *options, gb_cl_graph **out);
 void gb_cl_graph_destroy(gb_cl_graph *g);
 
+/* As gb_cl_graph_create(), with the kernels taken from program, built by the caller from a
+ * source that includes graph/graph.cl (kernels/graph/gbgi.cl does): one program build instead
+ * of two, which on PoCL saves its per-build preprocessing (~35 ms a render). The graph keeps
+ * its own reference to program. */
+gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_program program, gb_cl_graph **out);
+
 /* Gives back the temporaries that the graph keeps between calls (the hash's slot list and flags,
  * the radix sort's buffers), e.g. before a retry with less memory (DESIGN §7). */
 void gb_cl_graph_release_scratch(gb_cl_graph *g);

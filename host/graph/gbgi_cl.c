@@ -130,10 +130,11 @@ gb_status gb_gbgi_device_create(const gb_scene *sc, const char *spec, gb_gbgi_de
     if (st)
         goto fail;
     dev->local = local_size_setting();
-    if ((st = gb_cl_graph_create(dev->ctx, dev->local, NULL, &dev->graph)))
-        goto fail;
+    /* One program: gbgi.cl includes the graph kernels (graph/graph.cl). */
     const char *opts = scene_lambert_only(sc) ? "-DGB_LAMBERT_ONLY" : NULL;
     if ((st = gb_cl_program_build(dev->ctx, "graph/gbgi.cl", opts, NULL, &dev->program)))
+        goto fail;
+    if ((st = gb_cl_graph_create_in(dev->ctx, dev->local, dev->program, &dev->graph)))
         goto fail;
     for (int i = 0; i < K_COUNT; i++)
         if ((st = gb_cl_kernel_create(dev->program, kernel_names[i], &dev->k[i])))

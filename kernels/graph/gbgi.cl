@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* The gbgi round on the device (DESIGN §4–§6): voxel keys, voxel statistics and direction bins,
  * continuation targets, transfer weights, depth-sliced transfer and the primary gather. The
- * hashing, scans and CSR builds between them are graph/graph.cl's. Feature options:
+ * hashing, scans and CSR builds between them are graph/graph.cl's, included at the end so that
+ * one program build serves a render. Feature options:
  *   -DGB_LAMBERT_ONLY  every material of the scene is pure Lambert: f = base/π, one bin per
  *                      voxel, and the full glTF BSDF is not compiled. */
 #pragma OPENCL FP_CONTRACT OFF
@@ -354,3 +355,6 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     c = gb_vec3_mul(gb_vec3_scale(c, 1.0f / (float)m), tc);
     out[j] = (float4)(c.x, c.y, c.z, 0.0f);
 }
+
+/* The graph kernels (hash, scan, CSR, sums, sweep) in the same program. */
+#include "graph/graph.cl"

@@ -115,7 +115,7 @@ static void test_csr_build_matches_host(void **state)
             seg[i] = r % 23u == 0 ? GB_ID_NONE : (uint32_t)((r >> 8) % ns);
         }
         check_csr(ctx, g, seg, n, ns);
-        /* One huge segment (all records in one voxel: the heap-sort path) and empty segments. */
+        /* One huge segment (all records in one voxel: every item in one radix bucket) and empty segments. */
         for (uint32_t i = 0; i < n; i++)
             seg[i] = 17u;
         check_csr(ctx, g, seg, n, ns);

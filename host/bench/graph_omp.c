@@ -137,8 +137,9 @@ uint32_t gb_omp_scan(const uint32_t *in, uint32_t *out, uint32_t n)
 
 static void sort_segment(uint32_t *a, uint32_t m)
 {
-    /* Insertion sort: segments are short (the same choice as graph/csr.cl for m <= 32); longer
-     * ones are rare in the benchmark's data, and shell gaps keep them fast enough. */
+    /* Shell sort: segments are short (a few records per voxel); longer ones are rare in the
+     * benchmark's data, and the gaps keep them fast enough. (The device builds its CSR by a
+     * radix sort instead, graph/csr.cl; this is the counting sort a plain C version would use.) */
     static const uint32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
     for (int gi = 0; gi < 8; gi++) {
         uint32_t gap = gaps[gi];

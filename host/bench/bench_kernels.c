@@ -15,6 +15,7 @@
 #include "cl/check.h"
 #include "cl/device.h"
 #include "cl/graph_kernels.h"
+#include "cl/launch.h"
 #include "cl/program.h"
 #include "common/pack.h"
 #include "common/rng.h"
@@ -89,7 +90,6 @@ static gb_status measure_copy(gb_cl_context *ctx, int reps, double *gbps, double
     cl_kernel k = NULL;
     cl_mem a = NULL, b = NULL;
     cl_uint n = 1u << 23; /* 128 MiB each way: well beyond any cache */
-    size_t local = 64, global = n;
     float pattern = 1.0f;
     double best = 0.0;
     TRY(gb_cl_program_build(ctx, "test/bench_copy.cl", NULL, NULL, &prog));
@@ -100,8 +100,7 @@ static gb_status measure_copy(gb_cl_context *ctx, int reps, double *gbps, double
     GB_CL_TRY(clSetKernelArg(k, 0, sizeof a, &a), st, fail);
     GB_CL_TRY(clSetKernelArg(k, 1, sizeof b, &b), st, fail);
     GB_CL_TRY(clSetKernelArg(k, 2, sizeof n, &n), st, fail);
-    TIME_BEST(best, *first_run, (void)0,
-              GB_CL_TRY(clEnqueueNDRangeKernel(ctx->queue, k, 1, NULL, &global, &local, 0, NULL, NULL), st, fail));
+    TIME_BEST(best, *first_run, (void)0, TRY(gb_cl_launch(ctx, k, n, 64)));
     *gbps = 32.0 * n / best * 1e-9;
 fail:
     clFinish(ctx->queue);

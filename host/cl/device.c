@@ -259,6 +259,7 @@ gb_status gb_cl_context_create(const char *spec, gb_cl_context **out)
     GB_CL_TRY_PAR(ctx->context = clCreateContext(props, 1, &ctx->device, NULL, NULL, &err), err, st, fail);
     GB_CL_TRY_PAR(ctx->queue = clCreateCommandQueue(ctx->context, ctx->device, CL_QUEUE_PROFILING_ENABLE, &err),
                   err, st, fail_context);
+    gb_cl_profile_init(ctx);
     *out = ctx;
     return GB_OK;
 fail_context:

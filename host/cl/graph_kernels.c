@@ -497,9 +497,8 @@ gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_s
     for (uint32_t pass = 0; pass < passes; pass++) {
         /* Values alternate so that the last pass writes them into items. */
         cl_mem key_out = keys[pass & 1u], val_out = ((passes - 1u - pass) & 1u) ? vals_tmp : items;
+        /* passes · digit ≤ 32 (radix_plan), so every digit lies inside the key. */
         gb_radix_params p = {n, num_segments, pass * digit, digit, chunk, tiles, pass == 0 ? GB_RADIX_FIRST : 0u, 0};
-        if (p.shift + p.bits > 32u)
-            p.bits = 32u - p.shift;
         cl_kernel k = g->kernels[K_RADIX_HIST];
         if ((st = radix_args(g, k, 2, (cl_mem[]){key_in, hist}, p, 1)) != GB_OK || (st = launch(g, k, tiles)) != GB_OK)
             goto fail;

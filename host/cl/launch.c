@@ -45,8 +45,6 @@ gb_status gb_cl_launch(gb_cl_context *ctx, cl_kernel k, size_t n, size_t local)
     gb_status st = GB_OK;
     if (n == 0)
         return GB_OK;
-    if (!ctx->profile && getenv("GBGI_PROFILE") && *getenv("GBGI_PROFILE"))
-        ctx->profile = gb_calloc(1, sizeof *ctx->profile); /* NULL (no memory): no profile */
     size_t global = (n + local - 1) / local * local;
     cl_event ev = NULL;
     GB_CL_TRY(clEnqueueNDRangeKernel(ctx->queue, k, 1, NULL, &global, &local, 0, NULL, ctx->profile ? &ev : NULL),
@@ -59,6 +57,13 @@ fail:
     if (ev)
         clReleaseEvent(ev);
     return st;
+}
+
+void gb_cl_profile_init(gb_cl_context *ctx)
+{
+    const char *e = getenv("GBGI_PROFILE");
+    if (e && *e && strcmp(e, "0") != 0)
+        ctx->profile = gb_calloc(1, sizeof *ctx->profile); /* NULL (no memory): no profile */
 }
 
 void gb_cl_profile_print(const gb_cl_context *ctx)

@@ -402,9 +402,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
         goto done;
     }
     uint32_t nv = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, table_capacity(dev->last_voxels, dev->last_records, n,
-                                                               first_voxel_guess(ns, p.spp)), vh, b[B_RECVOX],
-                                b[B_VKEYS], &nv)))
+    uint32_t vcap = table_capacity(dev->last_voxels, dev->last_records, n, first_voxel_guess(ns, p.spp));
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, vcap, vh, b[B_RECVOX], b[B_VKEYS], &nv)))
         goto done;
     p.num_voxels = nv;
     if ((st = mk(dev, b, B_VOXOFF, 4 * ((size_t)nv + 1), NULL)) || (st = mk(dev, b, B_VOXRECS, 4 * (size_t)n, NULL)))
@@ -441,8 +440,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
     if ((st = gb_cl_edge_keys(dev->graph, b[B_RECVOX], b[B_RECNODE], n, b[B_EKEYS])))
         goto done;
     uint32_t ne = 0;
-    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, table_capacity(dev->last_edges, dev->last_records, n, 2ull * n), eh, b[B_RECEDGE],
-                                b[B_DEKEYS], &ne)))
+    uint32_t ecap = table_capacity(dev->last_edges, dev->last_records, n, 2ull * n);
+    if ((st = gb_cl_hash_unique(dev->graph, b[B_EKEYS], n, ecap, eh, b[B_RECEDGE], b[B_DEKEYS], &ne)))
         goto done;
     p.num_edges = ne;
     /* Record fields in voxel order (CSR permutation), so that the weights and the gather read

@@ -28,7 +28,8 @@ typedef struct gb_gbgi_round_stats {
 } gb_gbgi_round_stats;
 
 /* Uploads the round's records, num_rows sets numbered in order as gb_gbgi_pass1() leaves them
- * (64 bytes each on the device: eb and tb as half floats), and samples, builds the graph, runs up to max_slices transfer slices and the primary gather, and
+ * (64 bytes each on the device: eb and tb as half floats), and samples, builds the graph, runs
+ * up to max_slices transfer slices and the primary gather, and
  * adds each sample's colour to sums (3 doubles per pixel; sample j belongs to pixel j / spp).
  * Device allocation failures return GB_DEVICE_OOM with everything released, so that the caller
  * can halve the round (DESIGN §7). */

@@ -478,6 +478,33 @@ static void test_bsdf_reciprocity(void **state)
     }
 }
 
+/* gb_bsdf_eval_wo (one wo, many wi: the gbgi gathers and weights) returns gb_bsdf_eval's bits:
+ * random materials, mirrors (roughness 0) and pure Lambert among them, wo and wi over the whole
+ * sphere (both sides, grazing, exactly in the tangent plane). */
+static void test_bsdf_eval_wo_matches_eval(void **state)
+{
+    (void)state;
+    gb_rng rng = gb_rng_init(31, 0, 0);
+    for (int i = 0; i < 20000; ++i) {
+        float rough = (i % 5 == 0) ? 0.0f : gb_rng_float(&rng);
+        float spec = (i % 7 == 0) ? 0.0f : gb_rng_float(&rng), metal = (i % 3 == 0) ? 0.0f : gb_rng_float(&rng);
+        gb_bsdf b = gb_bsdf_make(gb_v3(gb_rng_float(&rng), gb_rng_float(&rng), gb_rng_float(&rng)), metal, rough,
+                                 gb_v3(gb_rng_float(&rng), 1.0f, 2.0f), spec, (i % 4 == 0) ? 0.3f : 0.0f,
+                                 1.0f + gb_rng_float(&rng), 0u);
+        gb_vec3 wo = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
+        if (i % 11 == 0)
+            wo = gb_vec3_normalize(gb_v3(wo.x, wo.y, 0.0f));
+        gb_bsdf_wo c = gb_bsdf_wo_make(&b, wo);
+        for (int k = 0; k < 8; ++k) {
+            gb_vec3 wi = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
+            if (k == 7)
+                wi = gb_vec3_normalize(gb_v3(wi.x, wi.y, 1e-7f));
+            gb_vec3 a = gb_bsdf_eval(&b, wo, wi), e = gb_bsdf_eval_wo(&b, &c, wi);
+            assert_memory_equal(&a, &e, sizeof a);
+        }
+    }
+}
+
 /* Every sample is finite with pdf > 0 and a unit wi on the side its flags say; a non-delta
  * sample's pdf is gb_bsdf_pdf(wo, wi) and its weight is gb_bsdf_eval·|cos|/pdf (both computed by
  * the same code on the same values: 1e-6 relative). Same for defensive sampling, whose pdf is
@@ -769,6 +796,7 @@ int main(void)
         cmocka_unit_test(test_bsdf_smooth_glass),
         cmocka_unit_test(test_bsdf_chi2),
         cmocka_unit_test(test_bsdf_reciprocity),
+        cmocka_unit_test(test_bsdf_eval_wo_matches_eval),
         cmocka_unit_test(test_bsdf_sample_consistency),
         cmocka_unit_test(test_bsdf_is_delta),
         cmocka_unit_test(test_bsdf_degenerate_inputs),

@@ -70,6 +70,10 @@ int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opt
         g->near_specular = strtof(value, &end);
         if (!value[0] || *end || !(g->near_specular >= 0.0f) || !(g->near_specular <= 1.0f))
             goto bad_near;
+    } else if (!strcmp(name, "rr-depth")) {
+        if (!gb_parse_long(value, 2, 1024, &v))
+            goto bad_rr;
+        g->rr_depth = (uint32_t)v;
     } else if (!strcmp(name, "round-spp")) {
         if (!gb_parse_long(value, 1, 1L << 16, &v))
             goto bad_round;
@@ -99,6 +103,9 @@ bad_gather:
     return -1;
 bad_near:
     snprintf(msg, msg_size, "--near-specular must be a GGX alpha in [0, 1], not '%s'", value);
+    return -1;
+bad_rr:
+    snprintf(msg, msg_size, "--rr-depth must be an integer in [2, 1024], not '%s'", value);
     return -1;
 bad_round:
     snprintf(msg, msg_size, "--round-spp must be an integer in [1, 65536], not '%s'", value);

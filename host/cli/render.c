@@ -71,7 +71,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -84,7 +84,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"round-spp", required_argument, 0, O_ROUND_SPP}, {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
-        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
     a->spp = -1;
@@ -152,6 +152,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_PROGRESSIVE:
         case O_RESUME:
         case O_DEVICE:
+        case O_RR_DEPTH:
         case O_GRAPH_HOST:
         case O_EXACT_GATHER: {
             char msg[192];

@@ -15,6 +15,7 @@ typedef struct gb_gbgi_opts {
     float voxel_px;       /* a voxel covers about this many pixels at its camera distance */
     uint32_t gather;      /* M: at most this many voxel samples per pixel sample (0 = all) */
     float near_specular;  /* GGX α below which a vertex continues the chain, unvoxelised */
+    uint32_t rr_depth;    /* path depth from which record continuations play Russian roulette */
     uint32_t round_spp;   /* samples per pixel per round (0 = from the memory budget) */
     uint64_t mem_budget;  /* bytes a round may allocate (host and device) */
     int progressive;      /* shrink voxels from round to round */

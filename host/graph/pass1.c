@@ -245,7 +245,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
         if (side_i * side_o <= 0.0f)
             break; /* below the geometric surface: a zero-valued sample, nothing to trace */
         gb_vec3 Tn = gb_v3s(1.0f);
-        if (depth + 1 >= 5) {
+        if (depth + 1 >= (int)g->rr_depth) {
             /* Roulette on this bounce's own weight f·cos/q (the albedo, for Lambert), floored so
              * that the continuation stays a valid sample for the other vertices of the voxel
              * whose f differs (a survival probability of 0 would bias their reuse). Then every

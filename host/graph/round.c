@@ -36,6 +36,7 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
     g->voxel_px = 2.0f;
     g->gather = 16;
     g->near_specular = 0.05f;
+    g->rr_depth = 5;
 }
 
 /* What a checkpoint must carry besides the film so that a resumed render continues with the

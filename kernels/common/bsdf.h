@@ -70,6 +70,26 @@ typedef struct gb_bsdf_sample {
 /* BSDF value f(wo, wi) of the non-delta lobes (delta lobes contribute nothing to eval). */
 GB_FN gb_vec3 gb_bsdf_eval(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi);
 
+/* gb_bsdf_eval() for one wo and many wi (the gathers and transfer weights of gbgi): the factors
+ * that depend on wo alone are computed once by gb_bsdf_wo_make(); gb_bsdf_eval_wo(b, c, wi) then
+ * returns exactly gb_bsdf_eval(b, wo, wi), bit for bit (the same float operations, in the same
+ * order). */
+typedef struct gb_bsdf_wo {
+    gb_vec3 wo;      /* mirrored to wo.z > 0 (two-sided reflection) */
+    gb_vec3 f0;      /* dielectric F0 (gb_bsdf_dielectric_f0) */
+    float wo_z;      /* the caller's wo.z: wi must be on its side */
+    float side;      /* −1 when wo was mirrored */
+    float kd_o;      /* w_opaque · g(μo), the wo half of the diffuse coupling */
+    float gmean;     /* G of the coupling */
+    float g2_o;      /* 1 + Λ(wo) of the height-correlated G2 */
+    float f0max;     /* largest channel of f0, for g(μi) */
+    float tr;        /* roughness row of the albedo table and its weight */
+    int row;
+    int ok;          /* |wo.z| ≥ GB_COS_EPS */
+} gb_bsdf_wo;
+GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo);
+GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi);
+
 /* Solid-angle pdf with which gb_bsdf_sample() produces wi through a non-delta lobe (lobe
  * selection included); 0 for directions only a delta lobe reaches. */
 GB_FN float gb_bsdf_pdf(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi);
@@ -250,16 +270,30 @@ GB_CONSTANT float gb_ggx_ew5[1089] = {
 };
 
 /* Bilinear lookup of (E_ss, E_w5) at roughness r ∈ [0, 1], cosine mu ∈ [0, 1]. */
-GB_FN void gb_ggx_albedo(float r, float mu, float *ess, float *ew5)
+GB_FN void gb_ggx_albedo_row(float r, int *row, float *tr)
 {
-    float fr = gb_clampf(r, 0.0f, 1.0f) * 32.0f, fx = gb_sqrtf(gb_clampf(mu, 0.0f, 1.0f)) * 32.0f;
-    int i = (int)gb_fminf(gb_floorf(fr), 31.0f), k = (int)gb_fminf(gb_floorf(fx), 31.0f);
-    float tr = fr - (float)i, tx = fx - (float)k;
+    float fr = gb_clampf(r, 0.0f, 1.0f) * 32.0f;
+    *row = (int)gb_fminf(gb_floorf(fr), 31.0f);
+    *tr = fr - (float)*row;
+}
+/* The same with the roughness row found once (gb_ggx_albedo_row). */
+GB_FN void gb_ggx_albedo_at(int i, float tr, float mu, float *ess, float *ew5)
+{
+    float fx = gb_sqrtf(gb_clampf(mu, 0.0f, 1.0f)) * 32.0f;
+    int k = (int)gb_fminf(gb_floorf(fx), 31.0f);
+    float tx = fx - (float)k;
     int j = 33 * i + k;
     *ess = (1.0f - tr) * ((1.0f - tx) * gb_ggx_ess[j] + tx * gb_ggx_ess[j + 1]) +
            tr * ((1.0f - tx) * gb_ggx_ess[j + 33] + tx * gb_ggx_ess[j + 34]);
     *ew5 = (1.0f - tr) * ((1.0f - tx) * gb_ggx_ew5[j] + tx * gb_ggx_ew5[j + 1]) +
            tr * ((1.0f - tx) * gb_ggx_ew5[j + 33] + tx * gb_ggx_ew5[j + 34]);
+}
+GB_FN void gb_ggx_albedo(float r, float mu, float *ess, float *ew5)
+{
+    int i;
+    float tr;
+    gb_ggx_albedo_row(r, &i, &tr);
+    gb_ggx_albedo_at(i, tr, mu, ess, ew5);
 }
 /* Cosine-weighted means ∫ E 2μ dμ of the interpolant, linear in r like the interpolant. */
 GB_FN void gb_ggx_albedo_avg(float r, float *ess, float *ew5)
@@ -399,6 +433,73 @@ GB_FN gb_vec3 gb_bsdf_eval(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)
     wo.z *= side;
     wi.z *= side;
     return gb_bsdf_eval_upper(b, wo, wi);
+}
+
+GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo)
+{
+    gb_bsdf_wo c;
+    c.wo_z = wo.z;
+    c.side = wo.z < 0.0f ? -1.0f : 1.0f;
+    c.ok = gb_fabsf(wo.z) >= GB_COS_EPS;
+    wo.z *= c.side;
+    c.wo = wo;
+    c.f0 = gb_bsdf_dielectric_f0(b);
+    c.f0max = gb_vec3_max_comp(c.f0);
+    c.kd_o = c.gmean = c.g2_o = c.tr = 0.0f;
+    c.row = 0;
+    if (b->flags & GB_BSDF_LAMBERT)
+        return c;
+    gb_ggx_albedo_row(gb_sqrtf(b->alpha), &c.row, &c.tr);
+    if (gb_bsdf_has_diffuse(b)) {
+        c.gmean = gb_bsdf_diffuse_gmean(b);
+        c.kd_o = gb_bsdf_w_opaque(b) * gb_bsdf_diffuse_g(b, wo.z);
+    }
+    if (gb_bsdf_has_spec(b) && !gb_bsdf_spec_is_delta(b))
+        c.g2_o = 1.0f + gb_ggx_lambda(wo, b->alpha);
+    return c;
+}
+
+GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
+{
+    if (!c->ok || !(c->wo_z * wi.z > 0.0f) || !(gb_fabsf(wi.z) >= GB_COS_EPS))
+        return gb_v3s(0.0f);
+    if (b->flags & GB_BSDF_LAMBERT)
+        return gb_vec3_scale(b->base_color, GB_INV_PI);
+    wi.z *= c->side;
+    /* gb_bsdf_eval_upper() with the wo factors of c. */
+    gb_vec3 wo = c->wo;
+    gb_vec3 h = gb_vec3_normalize(gb_vec3_add(wo, wi));
+    float voh = gb_clampf(gb_vec3_dot(wo, h), 0.0f, 1.0f);
+    gb_vec3 f = gb_v3s(0.0f);
+    if (gb_bsdf_has_diffuse(b)) {
+#ifdef GB_BSDF_GLTF_LITERAL_MIX
+        gb_vec3 fr = gb_fresnel_schlick3(c->f0, 1.0f, voh);
+        float kd = gb_bsdf_w_opaque(b) * (1.0f - b->specular * gb_vec3_max_comp(fr)) * GB_INV_PI;
+#else
+        float kd = 0.0f;
+        if (c->gmean > 0.0f) {
+            float gi;
+            if (b->alpha < GB_ALPHA_DELTA) {
+                gi = 1.0f - b->specular * gb_fresnel_schlick(c->f0max, 1.0f, wi.z);
+            } else {
+                float ess, ew5;
+                gb_ggx_albedo_at(c->row, c->tr, wi.z, &ess, &ew5);
+                gi = 1.0f - b->specular * (c->f0max * (ess - ew5) + ew5);
+            }
+            kd = c->kd_o * gi / c->gmean * GB_INV_PI;
+        }
+#endif
+        f = gb_vec3_scale(b->base_color, kd);
+    }
+    if (gb_bsdf_has_spec(b) && !gb_bsdf_spec_is_delta(b)) {
+        float dg = gb_ggx_d(h, b->alpha) * (1.0f / (c->g2_o + gb_ggx_lambda(wi, b->alpha))) / (4.0f * wo.z * wi.z);
+        gb_vec3 fm = gb_fresnel_schlick3(b->base_color, 1.0f, voh);
+        gb_vec3 fd = gb_fresnel_schlick3(c->f0, 1.0f, voh);
+        gb_vec3 sc = gb_vec3_add(gb_vec3_scale(fm, gb_bsdf_w_metal(b)),
+                                 gb_vec3_scale(fd, gb_bsdf_w_opaque(b) * b->specular));
+        f = gb_vec3_madd(f, sc, dg);
+    }
+    return f;
 }
 
 GB_FN float gb_bsdf_pdf(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)

@@ -42,15 +42,26 @@ GB_FN gb_bsdf material_bsdf(const __global gb_material *m, gb_vec3 albedo)
                         m->transmission, m->ior, m->flags);
 }
 
-/* f(wo, wi) of the scene's BSDF, reduced to Lambert when the scene has nothing else. */
-GB_FN gb_vec3 eval_f(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)
+/* f(wo, ·) of the scene's BSDF for one wo and many wi (gb_bsdf_wo_make, then eval_f per wi),
+ * reduced to Lambert when the scene has nothing else. */
+GB_FN gb_bsdf_wo eval_prep(const gb_bsdf *b, gb_vec3 wo)
 {
 #ifdef GB_LAMBERT_ONLY
-    if (!(wo.z * wi.z > 0.0f))
+    gb_bsdf_wo c = {0};
+    c.wo_z = wo.z;
+    return c;
+#else
+    return gb_bsdf_wo_make(b, wo);
+#endif
+}
+GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
+{
+#ifdef GB_LAMBERT_ONLY
+    if (!(c->wo_z * wi.z > 0.0f))
         return gb_v3s(0.0f);
     return gb_vec3_scale(b->base_color, GB_INV_PI);
 #else
-    return gb_bsdf_eval(b, wo, wi);
+    return gb_bsdf_eval_wo(b, c, wi);
 #endif
 }
 
@@ -181,12 +192,13 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
     gb_bsdf fb = material_bsdf(&materials[m < p.num_materials ? m : 0u], ld3(vox_alb, v));
     gb_frame f = gb_frame_from_normal(ld3(vox_n, v));
     gb_vec3 wo = gb_bin_center(b, k);
+    gb_bsdf_wo fwo = eval_prep(&fb, wo);
     gb_vec3 dsum = gb_v3s(0.0f);
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(p_wl[q]));
         gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(p_wb[q]));
-        gb_vec3 fl = eval_f(&fb, wo, wl);
-        gb_vec3 fbv = gb_vec3_scale(eval_f(&fb, wo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[q]));
+        gb_vec3 fl = eval_f(&fb, &fwo, wl);
+        gb_vec3 fbv = gb_vec3_scale(eval_f(&fb, &fwo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[q]));
         dsum = gb_vec3_add(dsum, gb_vec3_scale(gb_vec3_mul(fl, ld3(p_ll, q)), gb_fabsf(wl.z)));
         dsum = gb_vec3_add(dsum, gb_vec3_mul(fbv, ld_eb(p_ebtb, q, p.eb_scale)));
         uint e = p_edge[q];
@@ -331,6 +343,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     }
     gb_frame f = gb_frame_from_normal(nx);
     gb_vec3 wo = gb_frame_to_local(f, gb_oct_decode(wo_oct[r]));
+    gb_bsdf_wo fwo = eval_prep(&fx, wo);
     uint a = vox_off[v], nrec = vox_off[v + 1] - a;
     uint m = (p.gather_m != 0u && p.gather_m < nrec) ? p.gather_m : nrec;
     gb_rng rng = gb_rng_init(((ulong)p.seed_hi << 32 | p.seed_lo) ^ 0x5bd1e995UL, j, 0x9a7eu);
@@ -343,9 +356,9 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
         uint i = a + kk;
         gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(p_wl[i]));
         gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(p_wb[i]));
-        gb_vec3 fl = eval_f(&fx, wo, wl);
+        gb_vec3 fl = eval_f(&fx, &fwo, wl);
         c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(p_ll, i)), gb_fabsf(wl.z)));
-        gb_vec3 fbv = gb_vec3_scale(eval_f(&fx, wo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[i]));
+        gb_vec3 fbv = gb_vec3_scale(eval_f(&fx, &fwo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[i]));
         gb_vec3 in = ld_eb(p_ebtb, i, p.eb_scale);
         uint node = p_node[i];
         if (node != GB_ID_NONE)

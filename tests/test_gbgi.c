@@ -298,9 +298,13 @@ static void test_gbgi_specular_scene_close_to_pt(void **state)
     gb_scene_free(s);
 }
 
-/* A budget that forces ≥ 4 rounds gives the same image statistics as one round (mean within 3%,
- * relMSE against a reference within a factor 2: smaller rounds share fewer samples), and the
- * round's accounted peak stays under the budget. */
+/* A budget that forces ≥ 4 rounds gives the same image statistics as one round, and the
+ * round's accounted peak stays under the budget. Over six seeds: the image mean of one 24×24
+ * render at 16 spp varies by ±4% and its relMSE by 5× from seed to seed (pixel coverage of the
+ * light: one sample that sees the light from a dark ceiling pixel at its edge adds ~0.05 to the
+ * relMSE on its own, whatever the round size). So the means must agree within three standard
+ * errors of their difference (estimated from the seeds) and within 5%, and the summed relMSE
+ * within a factor 2 (smaller rounds share fewer samples). */
 static void test_gbgi_rounds_within_budget(void **state)
 {
     NEED_DEVICE(state);
@@ -309,35 +313,58 @@ static void test_gbgi_rounds_within_budget(void **state)
     gb_render_opts o;
     base_opts(&o, w, h, 512, 32, 300);
     float *ref = render(s, &o, NULL, NULL);
-    base_opts(&o, w, h, 16, 32, 8);
-    gb_gbgi_opts g;
-    gbgi_defaults(&g);
-    g.round_spp = 16;
-    gb_gbgi_stats one, many;
-    float *a = render(s, &o, &g, &one);
-    g.round_spp = 0;
+    enum { SEEDS = 6 };
+    double rel_one = 0.0, rel_many = 0.0, m1[SEEDS], mm[SEEDS];
+    for (int k = 0; k < SEEDS; k++) {
+        uint64_t seed = 8 + (uint64_t)k;
+        base_opts(&o, w, h, 16, 32, seed);
+        gb_gbgi_opts g;
+        gbgi_defaults(&g);
+        g.round_spp = 16;
+        gb_gbgi_stats one, many;
+        float *a = render(s, &o, &g, &one);
+        g.round_spp = 0;
 #ifdef GB_TEST_DEVICE
-    g.mem_budget = 3000000; /* ~4 spp of this 24×24 Cornell box per round on the device */
+        g.mem_budget = 3000000; /* ~4 spp of this 24×24 Cornell box per round on the device */
 #else
-    g.mem_budget = 1200000; /* ~4 spp per round with the host reference */
+        g.mem_budget = 1200000; /* ~4 spp per round with the host reference */
 #endif
-    float *b = render(s, &o, &g, &many);
-    gb_metrics ma, mb;
-    gb_metrics_compute(a, ref, w, h, &ma);
-    gb_metrics_compute(b, ref, w, h, &mb);
-    printf("rounds: 1 round relMSE %.5f mean %.4f; %u rounds relMSE %.5f mean %.4f; peak host %llu, device %llu of "
-           "%llu bytes\n",
-           ma.relmse, ma.mean_a, many.rounds, mb.relmse, mb.mean_a, (unsigned long long)many.peak_host_bytes,
-           (unsigned long long)many.peak_device_bytes, (unsigned long long)g.mem_budget);
-    assert_int_equal(one.rounds, 1);
-    assert_true(many.rounds >= 4);
-    assert_true(many.peak_host_bytes <= g.mem_budget);
-    assert_true(many.peak_device_bytes <= g.mem_budget);
-    assert_true(fabs(mb.mean_a / ma.mean_a - 1.0) < 0.03);
-    assert_true(mb.relmse < 2.0 * ma.relmse && ma.relmse < 2.0 * mb.relmse);
+        float *b = render(s, &o, &g, &many);
+        gb_metrics ma, mb;
+        gb_metrics_compute(a, ref, w, h, &ma);
+        gb_metrics_compute(b, ref, w, h, &mb);
+        printf("rounds, seed %llu: 1 round relMSE %.5f mean %.4f; %u rounds relMSE %.5f mean %.4f; peak host %llu, "
+               "device %llu of %llu bytes\n",
+               (unsigned long long)seed, ma.relmse, ma.mean_a, many.rounds, mb.relmse, mb.mean_a,
+               (unsigned long long)many.peak_host_bytes, (unsigned long long)many.peak_device_bytes,
+               (unsigned long long)g.mem_budget);
+        assert_int_equal(one.rounds, 1);
+        assert_true(many.rounds >= 4);
+        assert_true(many.peak_host_bytes <= g.mem_budget);
+        assert_true(many.peak_device_bytes <= g.mem_budget);
+        rel_one += ma.relmse;
+        rel_many += mb.relmse;
+        m1[k] = ma.mean_a;
+        mm[k] = mb.mean_a;
+        free(a);
+        free(b);
+    }
+    double a1 = 0.0, am = 0.0, v1 = 0.0, vm = 0.0;
+    for (int k = 0; k < SEEDS; k++) {
+        a1 += m1[k] / SEEDS;
+        am += mm[k] / SEEDS;
+    }
+    for (int k = 0; k < SEEDS; k++) {
+        v1 += (m1[k] - a1) * (m1[k] - a1) / (SEEDS - 1);
+        vm += (mm[k] - am) * (mm[k] - am) / (SEEDS - 1);
+    }
+    double se = sqrt((v1 + vm) / SEEDS);
+    printf("rounds: means %.4f (1 round) %.4f (many), standard error of the difference %.4f; relMSE sums %.4f %.4f\n",
+           a1, am, se, rel_one, rel_many);
+    assert_true(fabs(am - a1) < 3.0 * se);
+    assert_true(fabs(am / a1 - 1.0) < 0.05);
+    assert_true(rel_many < 2.0 * rel_one && rel_one < 2.0 * rel_many);
     free(ref);
-    free(a);
-    free(b);
     gb_scene_free(s);
 }
 

@@ -81,8 +81,8 @@ static const char usage_text[] =
     "  --refs DIR            (default ~/.cache/gbgi/refs)\n"
     "  --out DIR             outputs: <scene>.json/.csv/.png, table.md, contact.png (default bench-converge)\n"
     "  --only LIST           comma-separated scene names to run\n"
-    "gbgi options: --voxel-px P, --gather M, --near-specular A, --round-spp N, --mem-budget BYTES,\n"
-    "              --progressive, --device SPEC, --graph-host (as in gbgi render)\n";
+    "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --round-spp N,\n"
+    "              --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n";
 
 #define MAX_BUDGETS 24
 #define MAX_SEEDS 64

@@ -42,6 +42,7 @@ static const char usage_text[] =
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default 2)\n"
     "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 16)\n"
+    "      --rr-depth N       record continuations play Russian roulette from path depth N (default 2)\n"
     "      --mem-budget BYTES memory a round may use (default: 1/4 of host memory); K, M, G suffixes\n"
     "      --round-spp N      samples per pixel per round (default: from the memory budget)\n"
     "      --progressive      shrink voxels from round to round (consistent)\n"

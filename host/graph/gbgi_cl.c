@@ -31,11 +31,11 @@ static uint32_t local_size_setting(void)
 }
 
 enum { K_KEYS, K_INFO, K_REC_NODE, K_EDGE_LAYOUT, K_NODE_VOXEL, K_WEIGHTS, K_TRANSFER, K_SAMPLE_VOXEL, K_GATHER,
-       K_ROW_CLAMP, K_IRRADIANCE, K_COUNT };
+       K_ROW_CLAMP, K_IRRADIANCE, K_PERMUTE, K_COUNT };
 static const char *const kernel_names[K_COUNT] = {
     "gb_gbgi_keys",     "gb_gbgi_voxel_info", "gb_gbgi_rec_node",     "gb_gbgi_edge_layout", "gb_gbgi_node_voxel",
     "gb_gbgi_weights",  "gb_gbgi_transfer",   "gb_gbgi_sample_voxel", "gb_gbgi_gather",      "gb_gbgi_row_clamp",
-    "gb_gbgi_irradiance"};
+    "gb_gbgi_irradiance", "gb_gbgi_permute"};
 
 /* Buffers of one round. They are kept in a pool between rounds (rounds are alike in size, and
  * fresh buffers cost page faults on PoCL, where device memory is host memory). */
@@ -451,13 +451,12 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
         (st = mk(dev, b, B_PEBTB, 12 * (size_t)n, NULL)) || (st = mk(dev, b, B_PNODE, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_PEDGE, 4 * (size_t)n, NULL)))
         goto done;
-    if ((st = gb_cl_csr_permute(dev->graph, b[B_WLOCT], b[B_VOXRECS], n, 1, b[B_PWL])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_LL], b[B_VOXRECS], n, 3, b[B_PLL])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_WBOCT], b[B_VOXRECS], n, 1, b[B_PWB])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_INVQB], b[B_VOXRECS], n, 1, b[B_PIQB])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_EBTB], b[B_VOXRECS], n, 3, b[B_PEBTB])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_RECNODE], b[B_VOXRECS], n, 1, b[B_PNODE])) ||
-        (st = gb_cl_csr_permute(dev->graph, b[B_RECEDGE], b[B_VOXRECS], n, 1, b[B_PEDGE])) || (st = finish(dev)))
+    a = (arg_list){dev->k[K_PERMUTE], 0, CL_SUCCESS};
+    ARGS(&a, b[B_VOXRECS], b[B_WLOCT], b[B_LL], b[B_WBOCT], b[B_INVQB], b[B_EBTB], b[B_RECNODE], b[B_RECEDGE], b[B_PWL],
+         b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_PEDGE]);
+    arg(&a, sizeof p, &p);
+    GB_CL_TRY(a.err, st, done);
+    if ((st = launch(dev, dev->k[K_PERMUTE], n, "gb_gbgi_permute")) || (st = finish(dev)))
         goto done;
     rs->stage[GB_STAGE_EDGES] += tick(&t);
     {

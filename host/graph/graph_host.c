@@ -138,7 +138,7 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
     }
     /* 1. Voxel keys and dense voxel ids. */
     for (uint32_t i = 0; i < n; i++) {
-        keys[i] = gb_gbgi_voxel_key(grid, gb_v3(rec->pos[3 * i], rec->pos[3 * i + 1], rec->pos[3 * i + 2]),
+        keys[i] = gb_gbgi_voxel_key(&grid, gb_v3(rec->pos[3 * i], rec->pos[3 * i + 1], rec->pos[3 * i + 2]),
                                     gb_oct_decode(rec->n_oct[i]), rec->mat[i] & GB_REC_MAT_MASK);
         if (keys[i] == GB_KEY_EMPTY) {
             st = gb_errorf(GB_RANGE,

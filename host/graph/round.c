@@ -36,7 +36,7 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
     g->voxel_px = 2.0f;
     g->gather = 16;
     g->near_specular = 0.05f;
-    g->rr_depth = 5;
+    g->rr_depth = 2;
 }
 
 /* What a checkpoint must carry besides the film so that a resumed render continues with the
@@ -173,7 +173,10 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
          * the records per sample (DESIGN §7), unless the whole render fits in half the budget
          * even at 16 records per sample (4× the usual): then the pilot's fixed cost (a round's
          * launches and transfers) buys nothing. With --time the pilot also measures speed. */
-        uint64_t fit = (uint64_t)((double)budget / (BYTES_PER_SAMPLE(recs_per_sample) * (double)npx));
+        /* Records per sample vary from round to round (Russian roulette from --rr-depth makes
+         * path lengths geometric; a 1-spp pilot of a small image measures them to a few per
+         * cent): rounds are sized for 15% more than measured so that they stay in the budget. */
+        uint64_t fit = (uint64_t)((double)budget / (BYTES_PER_SAMPLE(1.15 * recs_per_sample) * (double)npx));
         int pilot = round == 0 && !g->round_spp;
         if (pilot && o->time_limit <= 0.0 &&
             BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <= 0.5 * (double)budget)

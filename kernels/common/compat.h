@@ -37,6 +37,8 @@ typedef ushort gb_u16;
 #define gb_floorf(x) floor(x)
 #define gb_isfinite(x) isfinite(x)
 #define gb_copysignf(a, b) copysign(a, b)
+/* 2^e exactly, for e in [-126, 127]. */
+#define gb_pow2f(e) as_float((uint)((e) + 127) << 23)
 
 #else
 
@@ -70,6 +72,13 @@ static inline float gb_fmaxf(float a, float b) { return (a > b || b != b) ? a : 
 #define gb_floorf(x) floorf(x)
 #define gb_isfinite(x) isfinite(x)
 #define gb_copysignf(a, b) copysignf(a, b)
+/* 2^e exactly, for e in [-126, 127]. */
+static inline float gb_pow2f(int e)
+{
+    union { uint32_t u; float f; } v;
+    v.u = (uint32_t)(e + 127) << 23;
+    return v.f;
+}
 
 #endif
 

@@ -134,36 +134,34 @@ typedef struct gb_gbgi_params {
 /* gb_gbgi_params.flags */
 #define GB_GBGI_EXACT_GATHER 1u /* Lambertian pixels too gather sample by sample (no irradiance vector) */
 
-/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. Written with products
- * only (no division, sqrt or log, whose OpenCL precision is ulp-bounded) and with contraction
- * off, so that host and device compute the very same keys. */
-GB_FN gb_u64 gb_gbgi_voxel_key(gb_gbgi_params p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
+/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. Written with products only
+ * (no sqrt or log, whose OpenCL precision is ulp-bounded; one division, of the round constant
+ * h0) and with contraction off, so that host and device compute the very same keys. p by
+ * pointer: no copy of the 96-byte struct per record where the compiler keeps it a call. */
+GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
 {
-    float dx = pos.x - p.cam[0], dy = pos.y - p.cam[1], dz = pos.z - p.cam[2];
+    float dx = pos.x - p->cam[0], dy = pos.y - p->cam[1], dz = pos.z - p->cam[2];
     float d2 = dx * dx + dy * dy + dz * dz;
     if (!(d2 < 1e30f))
         return GB_KEY_EMPTY;
     /* Cell size: about level_scale·dist, but at least dist/8192 so that camera-relative cell
      * indices stay inside the key's 2^14. Level = the first whose cell·√2 reaches the target. */
-    float s = gb_fmaxf(p.level_scale, 1.0f / 8192.0f);
+    float s = gb_fmaxf(p->level_scale, 1.0f / 8192.0f);
     float t2 = s * s * d2;
-    /* Fixed-count loops without early exits (the cell grows monotonically, so counting the
-     * levels whose cell is still too small gives the first one that is not): straight-line
-     * code that the OpenCL compilers vectorise across work-items, and the same float
-     * operations as a search that stops early. */
+    /* Level = the number of levels l < 15 whose cell h0·2^l is still too small, 2·h_l² < t2
+     * (monotone in l), found by a 4-step binary search. h_l = h0·2^l and 2·h_l² = (2·h0·h0)·4^l
+     * are exact scalings by powers of two, so this gives the very level (and the same cell
+     * sizes and jitter scale below) as doubling h level by level. */
+    float c = 2.0f * p->h0 * p->h0;
     gb_u32 level = 0u;
-    float h = p.h0;
-    for (gb_u32 l = 0u; l < GB_PACK_LEVEL_MAX; l++) {
-        level += 2.0f * h * h < t2 ? 1u : 0u;
-        h *= 2.0f;
+    for (gb_u32 step = 8u; step > 0u; step >>= 1) {
+        gb_u32 l = level + step;
+        level = (l <= GB_PACK_LEVEL_MAX && c * gb_pow2f(2 * (int)(l - 1u)) < t2) ? l : level;
     }
-    float inv_h = 1.0f / p.h0, scale = 1.0f;
-    for (gb_u32 l = 0u; l < GB_PACK_LEVEL_MAX; l++) {
-        inv_h *= l < level ? 0.5f : 1.0f;
-        /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
-        scale *= l >= level ? 2.0f : 1.0f;
-    }
-    float jx = p.jitter[0] * scale, jy = p.jitter[1] * scale, jz = p.jitter[2] * scale;
+    float inv_h = (1.0f / p->h0) * gb_pow2f(-(int)level);
+    /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
+    float scale = gb_pow2f((int)(GB_PACK_LEVEL_MAX - level));
+    float jx = p->jitter[0] * scale, jy = p->jitter[1] * scale, jz = p->jitter[2] * scale;
     jx -= gb_floorf(jx);
     jy -= gb_floorf(jy);
     jz -= gb_floorf(jz);

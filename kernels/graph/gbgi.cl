@@ -73,7 +73,7 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     uint i = get_global_id(0);
     if (i >= p.num_records)
         return;
-    ulong k = gb_gbgi_voxel_key(p, ld3(pos, i), gb_oct_decode(n_oct[i]), mat[i] & GB_REC_MAT_MASK);
+    ulong k = gb_gbgi_voxel_key(&p, ld3(pos, i), gb_oct_decode(n_oct[i]), mat[i] & GB_REC_MAT_MASK);
     if (k == GB_KEY_EMPTY)
         atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_KEY_RANGE);
     keys[i] = k;
@@ -153,6 +153,33 @@ __kernel void gb_gbgi_edge_layout(const __global ulong *ekeys, const __global ui
     pos_dst[q] = gb_edge_key_dst(k);
     pos_wn[q] = vox_nb[gb_edge_key_src(k)];
     edge_pos[e] = q;
+}
+
+/* The record fields that the weights, irradiance and gather kernels read, put into voxel (CSR)
+ * order in one pass: p_x[q] = x[vox_recs[q]] for wl_oct, ll (3 floats), wb_oct, inv_qb, ebtb
+ * (3 words), rec_node and rec_edge. Reads: vox_recs and the fields. Writes: the p_* arrays. */
+__kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint *wl_oct, const __global float *ll,
+                              const __global uint *wb_oct, const __global float *inv_qb,
+                              const __global uint *ebtb, const __global uint *rec_node,
+                              const __global uint *rec_edge, __global uint *p_wl, __global float *p_ll,
+                              __global uint *p_wb, __global float *p_iqb, __global uint *p_ebtb,
+                              __global uint *p_node, __global uint *p_edge, gb_gbgi_params p)
+{
+    uint q = get_global_id(0);
+    if (q >= p.num_records)
+        return;
+    uint i = vox_recs[q];
+    p_wl[q] = wl_oct[i];
+    p_ll[3 * q] = ll[3 * i];
+    p_ll[3 * q + 1] = ll[3 * i + 1];
+    p_ll[3 * q + 2] = ll[3 * i + 2];
+    p_wb[q] = wb_oct[i];
+    p_iqb[q] = inv_qb[i];
+    p_ebtb[3 * q] = ebtb[3 * i];
+    p_ebtb[3 * q + 1] = ebtb[3 * i + 1];
+    p_ebtb[3 * q + 2] = ebtb[3 * i + 2];
+    p_node[q] = rec_node[i];
+    p_edge[q] = rec_edge[i];
 }
 
 /* Writes node_voxel[node] = v for each node of voxel v. */

@@ -1,9 +1,39 @@
 /* SPDX-License-Identifier: MIT */
 #include "cl/buffer.h"
 
+#include <stdlib.h>
+#include <sys/mman.h>
+
 #include "cl/check.h"
 #include "core/alloc.h"
 #include "core/log.h"
+
+/* On a CPU device (PoCL), device memory is host memory, and a fresh buffer costs a page fault
+ * per 4 KiB page on first touch: 17% of a small gbgi render (perf). Large buffers are therefore
+ * allocated here, 2 MiB-aligned with transparent huge pages requested (madvise), and handed to
+ * the device with CL_MEM_USE_HOST_PTR; the destructor callback frees them. */
+#define HUGE_PAGE_BYTES ((size_t)2 << 20)
+#define HUGE_MIN_BYTES ((size_t)4 << 20)
+
+static int huge_alloc(size_t size, void **out)
+{
+    size_t rounded = (size + HUGE_PAGE_BYTES - 1) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
+    *out = NULL;
+    if (posix_memalign(out, HUGE_PAGE_BYTES, rounded) != 0) {
+        *out = NULL;
+        return 0;
+    }
+#ifdef MADV_HUGEPAGE
+    madvise(*out, rounded, MADV_HUGEPAGE); /* advice only: without THP the buffer works as before */
+#endif
+    return 1;
+}
+
+static void CL_CALLBACK huge_free(cl_mem buf, void *user)
+{
+    (void)buf;
+    free(user);
+}
 
 gb_status gb_cl_buffer_create(gb_cl_context *ctx, cl_mem_flags flags, size_t size, void *host_ptr,
                               cl_mem *out)
@@ -18,12 +48,28 @@ gb_status gb_cl_buffer_create(gb_cl_context *ctx, cl_mem_flags flags, size_t siz
     if ((cl_ulong)size > ctx->info.max_alloc_bytes)
         return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes exceeds the largest allocation of %s (%llu bytes)",
                          size, ctx->info.name, (unsigned long long)ctx->info.max_alloc_bytes);
-    GB_CL_TRY_PAR(*out = clCreateBuffer(ctx->context, flags, size, host_ptr, &err), err, st, fail);
+    void *huge = NULL;
+    if (!host_ptr && !(flags & (CL_MEM_USE_HOST_PTR | CL_MEM_ALLOC_HOST_PTR | CL_MEM_COPY_HOST_PTR)) &&
+        (ctx->info.type & CL_DEVICE_TYPE_CPU) && size >= HUGE_MIN_BYTES && !huge_alloc(size, &huge))
+        return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes: out of host memory", size);
+    if (huge) {
+        GB_CL_TRY_PAR(*out = clCreateBuffer(ctx->context, flags | CL_MEM_USE_HOST_PTR, size, huge, &err), err, st,
+                      fail);
+        cl_int e2 = clSetMemObjectDestructorCallback(*out, huge_free, huge);
+        if (e2 != CL_SUCCESS) {
+            clReleaseMemObject(*out); /* nothing was enqueued on it: the memory is free to go */
+            st = gb_cl_report(e2, __FILE__, __LINE__, "clSetMemObjectDestructorCallback");
+            goto fail;
+        }
+    } else {
+        GB_CL_TRY_PAR(*out = clCreateBuffer(ctx->context, flags, size, host_ptr, &err), err, st, fail);
+    }
     ctx->bytes_current += size;
     if (ctx->bytes_current > ctx->bytes_peak)
         ctx->bytes_peak = ctx->bytes_current;
     return GB_OK;
 fail:
+    free(huge);
     *out = NULL;
     return st;
 }

@@ -241,7 +241,7 @@ static void test_program_disk_override_and_cache(void **state)
     const char *old_xdg = getenv("XDG_CACHE_HOME");
     char *saved = old_xdg ? strdup(old_xdg) : NULL;
     setenv("XDG_CACHE_HOME", dir, 1);
-    setenv("GBGI_CL_BINARY_CACHE", "1", 1); /* on PoCL too */
+    unsetenv("GBGI_CL_BINARY_CACHE"); /* the default: cached, on PoCL too */
     /* From disk: graph/hash.cl includes common/hash.h through -I <dir>. */
     snprintf(kdir, sizeof kdir, "%s/kernels", GB_SOURCE_DIR);
     setenv("GBGI_KERNEL_DIR", kdir, 1);

@@ -40,17 +40,19 @@ static int make_dir(const char *path)
 }
 
 /* Writes "<cache>/<name with / as _>-<hash>.bin" into path, creating the folders; 0 if none. */
-static int cache_path(gb_cl_context *ctx, const char *name, uint64_t key, char *path, size_t size)
+static int cache_path(const char *name, uint64_t key, char *path, size_t size)
 {
     const char *no = getenv("GBGI_NO_CACHE");
-    const char *force = getenv("GBGI_CL_BINARY_CACHE");
+    const char *bin = getenv("GBGI_CL_BINARY_CACHE");
     if (no && strcmp(no, "1") == 0)
         return 0;
-    /* PoCL caches every build itself (under $XDG_CACHE_HOME/pocl/kcache, keyed by source,
-     * options and device), and asking it for a program binary makes it compile every kernel to
-     * machine code at once: 4 s of a cold start for nothing. So on PoCL the binary cache is off
-     * unless GBGI_CL_BINARY_CACHE=1. */
-    if (strstr(ctx->info.platform, "Portable Computing Language") && !(force && strcmp(force, "1") == 0))
+    /* On PoCL too, although PoCL caches every build itself ($XDG_CACHE_HOME/pocl/kcache): a
+     * source build there still runs clang's preprocessor to find its cache entry (0.045 s of
+     * every gbgi render; a binary loads in 0.03 s all told, measured on the Cornell box), while
+     * asking PoCL for the binary once compiles every kernel of the program at once (3.4 s, one
+     * cold start per source version instead of ~2 s of lazy per-kernel compiles).
+     * GBGI_CL_BINARY_CACHE=0 turns the cache off. */
+    if (bin && strcmp(bin, "0") == 0)
         return 0;
     char dir[1024];
     const char *xdg = getenv("XDG_CACHE_HOME");
@@ -207,7 +209,7 @@ gb_status gb_cl_program_build(gb_cl_context *ctx, const char *name, const char *
     key = fnv1a(key, ctx->info.device_version);
     key = fnv1a(key, ctx->info.platform);
     char path[1200];
-    int cacheable = cache_path(ctx, name, key, path, sizeof path);
+    int cacheable = cache_path(name, key, path, sizeof path);
     if (cacheable && try_cached(ctx, path, opts, &prog)) {
         if (from_cache)
             *from_cache = 1;

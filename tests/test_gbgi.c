@@ -182,6 +182,48 @@ static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
     gb_scene_free(s);
 }
 
+/* Camera-only samples (--aa): at the same 4 paths per pixel, 4 camera samples per path gather
+ * the same voxels from 4× as many pixel positions, so the pixel-coverage noise (the light's
+ * edge, the blocks' silhouettes) falls and nothing else moves: relMSE against the 4096-spp
+ * reference must drop, the mean stay within 3% of aa = 1's. Summed over four seeds, as one
+ * 32×32 image's relMSE varies by 4× from seed to seed (measured: aa 1 0.024–0.107, aa 4
+ * 0.014–0.031; RMSE 0.13–0.16 against 0.04–0.09). */
+static void test_gbgi_camera_samples_lower_error(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = cornell();
+    const int w = 32, h = 32;
+    gb_render_opts o;
+    base_opts(&o, w, h, 4096, 32, 100);
+    float *ref = render(s, &o, NULL, NULL);
+    double rel1 = 0.0, rel4 = 0.0, mean1 = 0.0, mean4 = 0.0;
+    for (uint64_t seed = 1; seed <= 4; seed++) {
+        base_opts(&o, w, h, 4, 32, seed);
+        gb_gbgi_opts g;
+        gbgi_defaults(&g);
+        g.round_spp = 4;
+        float *a1 = render(s, &o, &g, NULL);
+        g.aa = 4;
+        float *a4 = render(s, &o, &g, NULL);
+        gb_metrics m1, m4;
+        gb_metrics_compute(a1, ref, w, h, &m1);
+        gb_metrics_compute(a4, ref, w, h, &m4);
+        printf("cornell 4 spp, seed %llu: relMSE aa 1 %.5f, aa 4 %.5f; means %.4f %.4f ref %.4f\n",
+               (unsigned long long)seed, m1.relmse, m4.relmse, m1.mean_a, m4.mean_a, m1.mean_b);
+        assert_true(all_finite(a4, w * h));
+        rel1 += m1.relmse;
+        rel4 += m4.relmse;
+        mean1 += m1.mean_a;
+        mean4 += m4.mean_a;
+        free(a1);
+        free(a4);
+    }
+    assert_true(rel4 < 0.8 * rel1);
+    assert_true(fabs(mean4 / mean1 - 1.0) < 0.03);
+    free(ref);
+    gb_scene_free(s);
+}
+
 /* Consistency: with tiny voxels (0.05 px, almost one record per voxel) gbgi's estimator is the
  * path's own, so its image mean matches pt's within noise. At 1024 spp and 16×16 three pt seeds
  * spread by 1.1% (the light's bright pixels dominate); the bound is 2%. */
@@ -568,26 +610,29 @@ static void test_gbgi_device_matches_host(void **state)
     NEED_DEVICE(state);
     gb_scene *s = cornell_specular();
     const int w = 32, h = 24;
-    gb_render_opts o;
-    base_opts(&o, w, h, 8, 32, 77);
-    gb_gbgi_opts g;
-    gbgi_defaults(&g);
-    g.round_spp = 8;
-    gb_gbgi_stats gd, gh;
-    float *dev = render(s, &o, &g, &gd);
-    g.host_only = 1;
-    float *host = render(s, &o, &g, &gh);
-    gb_metrics m;
-    gb_metrics_compute(dev, host, w, h, &m);
-    printf("device vs host: relMSE %.3g, max abs %.3g, %u vs %u voxels, %u B/record on the device\n", m.relmse,
-           m.max_abs_diff, (unsigned)gd.voxels, (unsigned)gh.voxels, gd.bytes_per_record);
-    assert_int_equal(gd.voxels, gh.voxels);
-    assert_int_equal(gd.edges, gh.edges);
-    assert_true(gd.bytes_per_record <= 64);
-    assert_true(m.relmse < 1e-6);
-    assert_true(gd.peak_device_bytes > 0);
-    free(dev);
-    free(host);
+    for (uint32_t aa = 1; aa <= 3; aa += 2) { /* and with camera-only samples (--aa 3) */
+        gb_render_opts o;
+        base_opts(&o, w, h, 8, 32, 77);
+        gb_gbgi_opts g;
+        gbgi_defaults(&g);
+        g.round_spp = 8;
+        g.aa = aa;
+        gb_gbgi_stats gd, gh;
+        float *dev = render(s, &o, &g, &gd);
+        g.host_only = 1;
+        float *host = render(s, &o, &g, &gh);
+        gb_metrics m;
+        gb_metrics_compute(dev, host, w, h, &m);
+        printf("device vs host, aa %u: relMSE %.3g, max abs %.3g, %u vs %u voxels, %u B/record on the device\n",
+               (unsigned)aa, m.relmse, m.max_abs_diff, (unsigned)gd.voxels, (unsigned)gh.voxels, gd.bytes_per_record);
+        assert_int_equal(gd.voxels, gh.voxels);
+        assert_int_equal(gd.edges, gh.edges);
+        assert_true(gd.bytes_per_record <= 64);
+        assert_true(m.relmse < 1e-6);
+        assert_true(gd.peak_device_bytes > 0);
+        free(dev);
+        free(host);
+    }
     gb_scene_free(s);
 }
 #endif
@@ -599,6 +644,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_furnace_rho_09),
         cmocka_unit_test(test_gbgi_furnace_rho_099),
         cmocka_unit_test(test_gbgi_cornell_beats_pt_at_equal_spp),
+        cmocka_unit_test(test_gbgi_camera_samples_lower_error),
         cmocka_unit_test(test_gbgi_tiny_voxels_match_pt_mean),
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),

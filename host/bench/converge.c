@@ -81,7 +81,7 @@ static const char usage_text[] =
     "  --refs DIR            (default ~/.cache/gbgi/refs)\n"
     "  --out DIR             outputs: <scene>.json/.csv/.png, table.md, contact.png (default bench-converge)\n"
     "  --only LIST           comma-separated scene names to run\n"
-    "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --round-spp N,\n"
+    "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --aa K, --round-spp N,\n"
     "              --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n";
 
 #define MAX_BUDGETS 24
@@ -163,7 +163,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
 {
     enum { O_REF = 256, O_SEEDS, O_BUDGETS, O_JSON, O_CSV, O_PLOT, O_SHEET, O_WIDTH, O_HEIGHT, O_DEPTH, O_THREADS,
            O_TIMECAP, O_FORCE, O_QUIET, O_MAKEREF, O_REFSPP, O_REFPARTS, O_REFSEED, O_SUITE, O_SCENES, O_REFS, O_OUT, O_ONLY,
-           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH };
+           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA };
     static const struct option opts[] = {
         {"reference", required_argument, 0, O_REF},   {"seeds", required_argument, 0, O_SEEDS},
         {"budgets", required_argument, 0, O_BUDGETS}, {"json", required_argument, 0, O_JSON},
@@ -181,7 +181,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         {"near-specular", required_argument, 0, O_NEAR}, {"round-spp", required_argument, 0, O_ROUND_SPP},
         {"mem-budget", required_argument, 0, O_MEM},  {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"device", required_argument, 0, O_DEVICE},   {"graph-host", no_argument, 0, O_GRAPH_HOST},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"help", no_argument, 0, 'h'},                {0, 0, 0, 0}};
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"help", no_argument, 0, 'h'},                {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
     a->seeds = 4;
@@ -263,6 +263,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         case O_PROGRESSIVE:
         case O_DEVICE:
         case O_RR_DEPTH:
+        case O_AA:
         case O_GRAPH_HOST: {
             char msg[192];
             if (gb_parse_gbgi_option(opts[li].name, optarg, &a->g, msg, sizeof msg) < 0)

@@ -74,6 +74,10 @@ int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opt
         if (!gb_parse_long(value, 2, 1024, &v))
             goto bad_rr;
         g->rr_depth = (uint32_t)v;
+    } else if (!strcmp(name, "aa")) {
+        if (!gb_parse_long(value, 1, 64, &v))
+            goto bad_aa;
+        g->aa = (uint32_t)v;
     } else if (!strcmp(name, "round-spp")) {
         if (!gb_parse_long(value, 1, 1L << 16, &v))
             goto bad_round;
@@ -106,6 +110,9 @@ bad_near:
     return -1;
 bad_rr:
     snprintf(msg, msg_size, "--rr-depth must be an integer in [2, 1024], not '%s'", value);
+    return -1;
+bad_aa:
+    snprintf(msg, msg_size, "--aa must be an integer in [1, 64], not '%s'", value);
     return -1;
 bad_round:
     snprintf(msg, msg_size, "--round-spp must be an integer in [1, 65536], not '%s'", value);

@@ -16,6 +16,7 @@ typedef struct gb_gbgi_opts {
     uint32_t gather;      /* M: at most this many voxel samples per pixel sample (0 = all) */
     float near_specular;  /* GGX α below which a vertex continues the chain, unvoxelised */
     uint32_t rr_depth;    /* path depth from which record continuations play Russian roulette */
+    uint32_t aa;          /* camera samples per path sample: aa − 1 of them only gather (≥ 1) */
     uint32_t round_spp;   /* samples per pixel per round (0 = from the memory budget) */
     uint64_t mem_budget;  /* bytes a round may allocate (host and device) */
     int progressive;      /* shrink voxels from round to round */
@@ -82,6 +83,7 @@ typedef struct gb_graph {
     uint32_t *rec_voxel;   /* per record: dense voxel id */
     uint32_t *rec_node;    /* per record: target node of its continuation (GB_ID_NONE if none) */
     uint32_t *vox_count;   /* per voxel: N (records) */
+    uint64_t *vox_key;     /* per voxel: its key (DESIGN §4 packing) */
     uint32_t *vox_rec_off; /* num_voxels+1: records of voxel v in record order (CSR) */
     uint32_t *vox_recs;
     uint32_t *vox_mat;     /* per voxel: material id */
@@ -102,24 +104,32 @@ void gb_samples_free(gb_samples *s);
 void gb_graph_free(gb_graph *g);
 
 
-/* Pass 1 (host, Embree): spp camera paths per pixel with defensive continuation sampling. Adds
- * emission seen directly (or through specular chains) to sums (3 doubles per pixel). rows is a
- * caller-owned array of o->height record sets that receives the records row by row; record r
- * of row y is record number (records of rows 0..y-1) + r, the numbering of smp->first. When rec
- * is not NULL it also gets all records concatenated in that order (the host reference's input;
- * the device uploads the rows as they are). rows, rec and smp keep their memory from round to
+/* Pass 1 (host, Embree): spp camera paths per pixel with defensive continuation sampling, each
+ * with g->aa − 1 camera-only samples beside it (GB_SAMPLE_QUERY). Adds emission seen directly
+ * (or through specular chains) to sums (3 doubles per pixel, summed over all spp·aa samples).
+ * rows is a caller-owned array of 2·o->height record sets: rows[y] receives the records of
+ * image row y, rows[o->height + y] its camera-only records. Record r of row y is record number
+ * (records of rows 0..y-1) + r, the numbering of smp->first; camera-only records are numbered
+ * the same way among themselves. Sample (pixel p, path s, camera sample k) is smp index
+ * (p·spp + s)·aa + k, k = 0 being the path's own. When rec is not NULL it also gets all records
+ * concatenated in that order, and qrec the camera-only ones (the host reference's input; the
+ * device uploads the rows as they are). rows, rec, qrec and smp keep their memory from round to
  * round (free them with gb_records_free and gb_samples_free at the end). */
 gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, uint64_t seed,
-                        uint32_t spp, gb_records *rows, gb_records *rec, gb_samples *smp, double *sums,
-                        uint64_t *rays, uint64_t *nonfinite);
+                        uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
+                        double *sums, uint64_t *rays, uint64_t *nonfinite);
 
 /* Host reference of the graph stages: build, transfer, gather. */
 gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi_params grid,
                               gb_graph *gr);
 uint32_t gb_graph_transfer_host(gb_graph *gr, uint32_t max_slices);
 /* Adds each sample's gathered colour to sums; returns how many were dropped as NaN/Inf. */
-uint64_t gb_graph_gather_host(const gb_records *rec, const gb_samples *smp, const gb_graph *gr, uint32_t gather_m,
-                              uint64_t seed, uint32_t spp, int exact, double *sums);
+/* samples_per_pixel = spp·aa; qrec holds the camera-only records (count 0 when aa = 1), whose
+ * voxels grid finds (a camera-only sample whose voxel has no record takes the value of its
+ * path's own sample). */
+uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, const gb_samples *smp,
+                              const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m, uint64_t seed,
+                              uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums);
 
 /* Voxel key of a point (GB_KEY_EMPTY when out of range). */
 uint64_t gb_grid_key(gb_gbgi_params grid, const float *p, gb_vec3 n, uint32_t material);

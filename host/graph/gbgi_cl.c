@@ -45,7 +45,8 @@ enum {
     B_FIRST, B_CHAIN, B_SBSDF,
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
-    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_COUNT
+    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G,
+    B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_COUNT
 };
 
 struct gb_gbgi_device {
@@ -302,15 +303,16 @@ static double tick(double *t)
     return d;
 }
 
-gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint32_t num_rows, const gb_samples *smp,
-                               gb_gbgi_params p, uint32_t max_slices, double *sums, gb_gbgi_round_stats *rs)
+gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, const gb_records *qrows,
+                               uint32_t num_rows, const gb_samples *smp, gb_gbgi_params p, uint32_t max_slices,
+                               double *sums, gb_gbgi_round_stats *rs)
 {
     cl_mem b[B_COUNT];
     memset(b, 0, sizeof b);
     memset(rs, 0, sizeof *rs);
     gb_status st = GB_OK;
-    uint32_t n = 0, ns = smp->count;
-    uint32_t *base = NULL;
+    uint32_t n = 0, nq = 0, ns = smp->count;
+    uint32_t *base = NULL, *qbase = NULL;
     float *out = NULL, *part = NULL;
     gb_cl_hash *vh = &dev->vh, *eh = &dev->eh;
     double t = gb_time_now();
@@ -321,8 +323,9 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
      * that the largest value is ~1024 (half keeps 11 bits of mantissa from 6e-5 to 65504 of the
      * scale; see tests for the precision). */
     base = gb_malloc_array((size_t)num_rows + 1u, sizeof(uint32_t));
+    qbase = gb_malloc_array((size_t)num_rows + 1u, sizeof(uint32_t));
     out = gb_malloc_array((size_t)ns * 4 + 4, sizeof(float));
-    if (!base || !out) {
+    if (!base || !qbase || !out) {
         st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for %u pixel samples", ns);
         goto done;
     }
@@ -331,6 +334,11 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
         n += rows[y].count; /* below 2^32: gb_gbgi_pass1 checked */
     }
     base[num_rows] = n;
+    for (uint32_t y = 0; y < num_rows; y++) {
+        qbase[y] = nq;
+        nq += qrows[y].count;
+    }
+    qbase[num_rows] = nq;
     float eb_max = 0.0f, tb_max = 0.0f;
 #pragma omp parallel for schedule(dynamic, 4) reduction(max : eb_max, tb_max)
     for (uint32_t y = 0; y < num_rows; y++)
@@ -355,6 +363,10 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
     };
     for (size_t f = 0; f < sizeof fields / sizeof fields[0]; f++)
         if ((st = upload_rows(dev, b, fields[f].buf, rows, num_rows, base, fields[f].field, fields[f].elem, n)))
+            goto done;
+    /* Camera-only records (--aa): what their keys and the gather read. */
+    for (size_t f = 0; f < 4 && nq; f++)
+        if ((st = upload_rows(dev, b, B_QPOS + (int)f, qrows, num_rows, qbase, fields[f].field, fields[f].elem, nq)))
             goto done;
     {
         uint16_t *h = NULL;
@@ -406,6 +418,23 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
     if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, vcap, vh, b[B_RECVOX], b[B_VKEYS], &nv)))
         goto done;
     p.num_voxels = nv;
+    /* Camera-only samples: their keys, looked up in the voxel table (GB_ID_NONE: no record). */
+    if ((st = mk(dev, b, B_QVOX, 4 * (size_t)nq, NULL)))
+        goto done;
+    if (nq) {
+        gb_gbgi_params pq = p;
+        pq.num_records = nq;
+        if ((st = mk(dev, b, B_QKEYS, 8 * (size_t)nq, NULL)))
+            goto done;
+        a = (arg_list){dev->k[K_KEYS], 0, CL_SUCCESS};
+        ARGS(&a, b[B_QPOS], b[B_QNOCT], b[B_QMAT], b[B_QKEYS]);
+        arg(&a, sizeof pq, &pq);
+        ARGS(&a, b[B_STATUS]);
+        GB_CL_TRY(a.err, st, done);
+        if ((st = launch(dev, dev->k[K_KEYS], nq, "gb_gbgi_keys")) ||
+            (st = gb_cl_hash_lookup(dev->graph, vh, b[B_QKEYS], nq, b[B_QVOX])))
+            goto done;
+    }
     if ((st = mk(dev, b, B_VOXOFF, 4 * ((size_t)nv + 1), NULL)) || (st = mk(dev, b, B_VOXRECS, 4 * (size_t)n, NULL)))
         goto done;
     if ((st = gb_cl_csr_build(dev->graph, b[B_RECVOX], n, nv, b[B_VOXOFF], b[B_VOXRECS], NULL)))
@@ -595,7 +624,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
     if (ns && (st = gb_cl_buffer_fill(dev->ctx, b[B_OUT], &zero, 4, 16 * (size_t)ns)))
         goto done;
     a = (arg_list){dev->k[K_SAMPLE_VOXEL], 0, CL_SUCCESS};
-    ARGS(&a, b[B_FIRST], b[B_RECVOX], b[B_SSEG]);
+    ARGS(&a, b[B_FIRST], b[B_RECVOX], b[B_QVOX], b[B_SSEG], b[B_OUT]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_SAMPLE_VOXEL], ns, "gb_gbgi_sample_voxel")))
@@ -605,7 +634,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
         goto done;
     a = (arg_list){dev->k[K_GATHER], 0, CL_SUCCESS};
     ARGS(&a, b[B_SLIST], b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
-         b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G], b[B_OUT]);
+         b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G], b[B_OUT]);
     arg(&a, sizeof gcount, &gcount);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
@@ -616,6 +645,10 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint
     rs->stage[GB_STAGE_GATHER] += tick(&t);
     for (uint32_t j = 0; j < ns; j++) {
         const float *c = &out[4 * (size_t)j];
+        if (c[3] != 0.0f && p.aa > 1u)
+            /* A camera-only sample whose voxel holds no record: its path sample's colour (the
+             * first of its group of aa; out[j0].w is 0, as a path sample's voxel always exists). */
+            c = &out[4 * ((size_t)j - j % p.aa)];
         if (!(isfinite(c[0]) && isfinite(c[1]) && isfinite(c[2]))) {
             rs->nonfinite++; /* dropped, counted in the stats' nonfinite_samples */
             continue;
@@ -651,6 +684,7 @@ done:
         }
     }
     gb_free(base);
+    gb_free(qbase);
     gb_free(out);
     gb_free(part);
     return st;

@@ -28,13 +28,15 @@ typedef struct gb_gbgi_round_stats {
 } gb_gbgi_round_stats;
 
 /* Uploads the round's records, num_rows sets numbered in order as gb_gbgi_pass1() leaves them
- * (64 bytes each on the device: eb and tb as half floats), and samples, builds the graph, runs
+ * (64 bytes each on the device: eb and tb as half floats), the camera-only records of qrows
+ * (num_rows sets, params.aa camera samples per path sample) and samples, builds the graph, runs
  * up to max_slices transfer slices and the primary gather, and
  * adds each sample's colour to sums (3 doubles per pixel; sample j belongs to pixel j / spp).
  * Device allocation failures return GB_DEVICE_OOM with everything released, so that the caller
  * can halve the round (DESIGN §7). */
-gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, uint32_t num_rows, const gb_samples *smp,
-                               gb_gbgi_params params, uint32_t max_slices, double *sums, gb_gbgi_round_stats *rs);
+gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, const gb_records *qrows,
+                               uint32_t num_rows, const gb_samples *smp, gb_gbgi_params params, uint32_t max_slices,
+                               double *sums, gb_gbgi_round_stats *rs);
 
 /* Converts a float to an IEEE half (round to nearest even; overflow to ±inf, NaN kept). */
 uint16_t gb_half_from_float(float f);

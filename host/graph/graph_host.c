@@ -19,6 +19,7 @@ void gb_graph_free(gb_graph *g)
     gb_free(g->rec_voxel);
     gb_free(g->rec_node);
     gb_free(g->vox_count);
+    gb_free(g->vox_key);
     gb_free(g->vox_rec_off);
     gb_free(g->vox_recs);
     gb_free(g->vox_mat);
@@ -315,6 +316,8 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
                         gr->w[3 * (gr->w_off[e] + b) + c] /= sum;
             }
     }
+    gr->vox_key = vkeys; /* kept for the camera-only samples' lookups */
+    vkeys = NULL;
 fail:
     gb_free(keys);
     gb_free(vkeys);
@@ -408,69 +411,110 @@ static float *irradiance_vectors(const gb_records *rec, const gb_graph *gr)
     return g;
 }
 
-uint64_t gb_graph_gather_host(const gb_records *rec, const gb_samples *smp, const gb_graph *gr, uint32_t gather_m,
-                              uint64_t seed, uint32_t spp, int exact, double *sums)
+/* Voxel of each camera-only record (GB_ID_NONE when no record made it): its key looked up among
+ * the voxels' keys with a table of its own. Returns NULL when out of memory. */
+static uint32_t *query_voxels(const gb_records *qrec, const gb_graph *gr, gb_gbgi_params grid)
+{
+    uint32_t nq = qrec->count, nv = gr->num_voxels, cap = 16;
+    while (cap < 2 * (uint64_t)nv + 16)
+        cap *= 2;
+    uint32_t *qv = gb_malloc_array(nq ? nq : 1, sizeof(uint32_t)), *slot = gb_malloc_array(cap, sizeof(uint32_t));
+    if (!qv || !slot) {
+        gb_free(qv);
+        gb_free(slot);
+        return NULL;
+    }
+    for (uint32_t i = 0; i < cap; i++)
+        slot[i] = GB_ID_NONE;
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t t = hash_slot(gr->vox_key[v], cap - 1);
+        while (slot[t] != GB_ID_NONE)
+            t = (t + 1) & (cap - 1);
+        slot[t] = v;
+    }
+    for (uint32_t q = 0; q < nq; q++) {
+        uint64_t k = gb_gbgi_voxel_key(&grid, gb_v3(qrec->pos[3 * q], qrec->pos[3 * q + 1], qrec->pos[3 * q + 2]),
+                                       gb_oct_decode(qrec->n_oct[q]), qrec->mat[q] & GB_REC_MAT_MASK);
+        uint32_t t = hash_slot(k, cap - 1);
+        while (slot[t] != GB_ID_NONE && gr->vox_key[slot[t]] != k)
+            t = (t + 1) & (cap - 1);
+        qv[q] = k == GB_KEY_EMPTY ? GB_ID_NONE : slot[t];
+    }
+    gb_free(slot);
+    return qv;
+}
+
+uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, const gb_samples *smp,
+                              const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m, uint64_t seed,
+                              uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums)
 {
     uint64_t nonfinite = 0;
     float *g = exact ? NULL : irradiance_vectors(rec, gr);
+    uint32_t *qv = qrec && qrec->count ? query_voxels(qrec, gr, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
+    gb_vec3 path_c = gb_v3s(0.0f); /* the gathered colour of the last path sample */
     for (uint32_t j = 0; j < smp->count; j++) {
         uint32_t r = smp->first[j];
+        if (aa > 1 && j % aa == 0)
+            path_c = gb_v3s(0.0f);
         if (r == GB_ID_NONE)
             continue;
-        uint32_t v = gr->rec_voxel[r];
-        gb_vec3 nx = gb_oct_decode(rec->n_oct[r]);
-        const gb_bsdf *fx = &smp->bsdf[j];
-        if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
-            const float *gv = &g[9 * (size_t)v];
-            gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
-                              gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
-                              gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
-            gb_vec3 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
-            if (!gb_vec3_is_finite(c))
-                nonfinite++;
-            else {
-                uint32_t pixel = j / spp;
-                sums[3 * (size_t)pixel] += c.x;
-                sums[3 * (size_t)pixel + 1] += c.y;
-                sums[3 * (size_t)pixel + 2] += c.z;
+        int query = (r & GB_SAMPLE_QUERY) != 0;
+        uint32_t q = r & ~GB_SAMPLE_QUERY;
+        uint32_t v = query ? (qv ? qv[q] : GB_ID_NONE) : gr->rec_voxel[r];
+        gb_vec3 c;
+        if (v == GB_ID_NONE) {
+            c = path_c; /* a camera-only sample whose voxel holds no record (as on the device) */
+        } else {
+            gb_vec3 nx = gb_oct_decode(query ? qrec->n_oct[q] : rec->n_oct[r]);
+            const gb_bsdf *fx = &smp->bsdf[j];
+            if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
+                const float *gv = &g[9 * (size_t)v];
+                gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
+                                  gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
+                                  gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
+                c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
+            } else {
+                gb_frame f = gb_frame_from_normal(nx);
+                gb_vec3 wo = gb_frame_to_local(f, gb_oct_decode(query ? qrec->wo_oct[q] : rec->wo_oct[r]));
+                uint32_t a = gr->vox_rec_off[v], nrec = gr->vox_rec_off[v + 1] - a;
+                uint32_t m = (gather_m && gather_m < nrec) ? gather_m : nrec;
+                gb_rng rng = gb_rng_init(seed ^ 0x5bd1e995u, j, 0x9a7e);
+                float u = gb_rng_float(&rng);
+                c = gb_v3s(0.0f);
+                for (uint32_t t = 0; t < m; t++) {
+                    /* Stratified subset when N > M: one sample from each of M strata, weight 1/M. */
+                    uint32_t k = m == nrec ? t : (uint32_t)(((float)t + u) * (float)nrec / (float)m);
+                    if (k >= nrec)
+                        k = nrec - 1;
+                    uint32_t i = gr->vox_recs[a + k];
+                    gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(rec->wl_oct[i]));
+                    gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(rec->wb_oct[i]));
+                    gb_vec3 fl = gb_bsdf_eval(fx, wo, wl);
+                    c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(rec->ll, i)), gb_fabsf(wl.z)));
+                    gb_vec3 fbv =
+                        gb_vec3_scale(gb_bsdf_eval(fx, wo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), rec->inv_qb[i]));
+                    gb_vec3 in = ld3(rec->eb, i);
+                    if (gr->rec_node[i] != GB_ID_NONE)
+                        in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
+                    c = gb_vec3_add(c, gb_vec3_mul(fbv, in));
+                }
+                c = gb_vec3_mul(gb_vec3_scale(c, 1.0f / (float)m), ld3(smp->chain, j));
             }
-            continue;
         }
-        gb_frame f = gb_frame_from_normal(nx);
-        gb_vec3 wo = gb_frame_to_local(f, gb_oct_decode(rec->wo_oct[r]));
-        uint32_t a = gr->vox_rec_off[v], nrec = gr->vox_rec_off[v + 1] - a;
-        uint32_t m = (gather_m && gather_m < nrec) ? gather_m : nrec;
-        gb_rng rng = gb_rng_init(seed ^ 0x5bd1e995u, j, 0x9a7e);
-        float u = gb_rng_float(&rng);
-        gb_vec3 c = gb_v3s(0.0f);
-        for (uint32_t q = 0; q < m; q++) {
-            /* Stratified subset when N > M: one sample from each of M equal strata, weight 1/M. */
-            uint32_t k = m == nrec ? q : (uint32_t)(((float)q + u) * (float)nrec / (float)m);
-            if (k >= nrec)
-                k = nrec - 1;
-            uint32_t i = gr->vox_recs[a + k];
-            gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(rec->wl_oct[i]));
-            gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(rec->wb_oct[i]));
-            gb_vec3 fl = gb_bsdf_eval(fx, wo, wl);
-            c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(rec->ll, i)), gb_fabsf(wl.z)));
-            gb_vec3 fbv = gb_vec3_scale(gb_bsdf_eval(fx, wo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), rec->inv_qb[i]));
-            gb_vec3 in = ld3(rec->eb, i);
-            if (gr->rec_node[i] != GB_ID_NONE)
-                in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
-            c = gb_vec3_add(c, gb_vec3_mul(fbv, in));
-        }
-        c = gb_vec3_mul(gb_vec3_scale(c, 1.0f / (float)m), ld3(smp->chain, j));
+        if (!query)
+            path_c = c;
         if (!gb_vec3_is_finite(c)) {
             nonfinite++;
             continue;
         }
-        uint32_t pixel = j / spp;
+        uint32_t pixel = j / samples_per_pixel;
         sums[3 * (size_t)pixel] += c.x;
         sums[3 * (size_t)pixel + 1] += c.y;
         sums[3 * (size_t)pixel + 2] += c.z;
     }
+    gb_free(qv);
     gb_free(g);
     return nonfinite;
 }

@@ -87,10 +87,12 @@ static void add3(float *a, uint32_t i, gb_vec3 v)
 /* One camera path from its first hit h (t < 0: a miss) of the camera ray org + t·dir; rng has
  * drawn the pixel jitter. Appends the path's records to rec (row-local indices), returns its
  * first record (or GB_ID_NONE), chain throughput and first-vertex BSDF, and adds directly seen
- * emission to *pix. */
+ * emission to *pix. A query (camera-only sample) stops at its first record, which it writes
+ * without light sample or continuation. */
 static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_rng rng,
-                            gb_vec3 org, gb_vec3 dir, gb_ray_hit h, gb_records *rec, uint32_t *first_out,
-                            gb_vec3 *chain_out, gb_bsdf *bsdf_out, gb_vec3 *pix, uint64_t *rays)
+                            gb_vec3 org, gb_vec3 dir, gb_ray_hit h, int query, gb_records *rec,
+                            uint32_t *first_out, gb_vec3 *chain_out, gb_bsdf *bsdf_out, gb_vec3 *pix,
+                            uint64_t *rays)
 {
     gb_vec3 T = gb_v3s(1.0f);
     /* Throughput of the whole path so far, for the roulette at chain vertices. */
@@ -214,6 +216,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
         rec->inv_qb[r] = 0.0f;
         set3(rec->eb, r, gb_v3s(0.0f));
         set3(rec->tb, r, gb_v3s(0.0f));
+        if (query)
+            break;
 
         /* NEE: the visibility and radiance of one light sample, stored for every vertex that
          * shares this voxel. Its MIS weight is the balance heuristic against this vertex's
@@ -294,14 +298,21 @@ static gb_status append_records(gb_records *dst, const gb_records *src)
 }
 
 gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, uint64_t seed,
-                        uint32_t spp, gb_records *rows, gb_records *rec, gb_samples *smp, double *sums,
-                        uint64_t *rays, uint64_t *nonfinite)
+                        uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
+                        double *sums, uint64_t *rays, uint64_t *nonfinite)
 {
     const gb_scene *sc = tr->scene;
     gb_view view;
     gb_view_init(&view, &sc->cameras[o->camera], o->width, o->height);
     int H = o->height, W = o->width;
-    uint32_t ns = (uint32_t)W * (uint32_t)H * spp;
+    uint32_t aa = g->aa ? g->aa : 1u;
+    if ((uint64_t)W * (uint64_t)H * spp * aa >= GB_SAMPLE_QUERY)
+        return gb_errorf(GB_NOMEM, "gbgi: too many pixel samples (%llu) in one round",
+                         (unsigned long long)W * (unsigned long long)H * spp * aa);
+    uint32_t ns = (uint32_t)W * (uint32_t)H * spp * aa;
+    /* Camera-only samples draw from streams of their own (another seed). */
+    uint64_t qseed = gb_mix64(seed ^ 0x71a5e0c3b2d4f681ull);
+    gb_records *qrows = rows + H;
     gb_status st = GB_OK;
     if (ns > smp->capacity) {
         /* Grown, never shrunk: rounds reuse the arrays (and their pages) of the previous one. */
@@ -315,8 +326,10 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
      * instead of a doubling series (whose copies and page faults cost ~10% of pass 1). */
     for (int y = 0; y < H; y++) {
         rows[y].count = 0;
-        uint64_t want = 4ull * (uint64_t)W * spp;
-        if ((st = records_reserve(&rows[y], want < (1u << 24) ? (uint32_t)want : (1u << 24))))
+        qrows[y].count = 0;
+        uint64_t want = 4ull * (uint64_t)W * spp, qwant = (uint64_t)W * spp * (aa - 1u);
+        if ((st = records_reserve(&rows[y], want < (1u << 24) ? (uint32_t)want : (1u << 24))) ||
+            (aa > 1u && (st = records_reserve(&qrows[y], qwant < (1u << 24) ? (uint32_t)qwant : (1u << 24)))))
             return st;
     }
     atomic_int failed = 0;
@@ -330,49 +343,54 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
         /* The row's records through a local copy of its header: rows[] is one array, and the
          * threads' neighbouring headers share cache lines (writing count in place made every
          * record a cache-line transfer between the cores: ~20% of pass 1). */
-        gb_records row = rows[y];
+        gb_records row = rows[y], qrow = qrows[y];
         /* Camera rays as 16-wide Embree packets (coherent: 3.6–4.4× faster than single rays,
          * DEPENDENCIES.md), each sample index s over the row in turn; the rest of every path is
          * traced with single rays. The order is fixed, so the records are too. */
         gb_status e = GB_OK;
         for (uint32_t s = 0; s < spp && !e; s++) {
             for (int x0 = 0; x0 < W && !e; x0 += 16) {
-                gb_rng rng[16];
-                gb_vec3 org[16], dir[16];
-                gb_ray_hit hits[16];
-                _Alignas(64) int valid[16];
-                int n = W - x0 < 16 ? W - x0 : 16;
-                for (int i = 0; i < 16; i++) {
-                    valid[i] = i < n ? -1 : 0;
-                    org[i] = view.origin;
-                    dir[i] = view.forward;
-                    if (i < n) {
-                        rng[i] = gb_rng_init(seed, (uint32_t)(y * W + x0 + i), s);
-                        float jx = gb_rng_float(&rng[i]), jy = gb_rng_float(&rng[i]);
-                        dir[i] = gb_view_ray_dir(&view, (float)(x0 + i) + jx, (float)y + jy);
+                /* k = 0: the path sample; k ≥ 1: camera-only samples of the same path slot. */
+                for (uint32_t k = 0; k < aa && !e; k++) {
+                    gb_rng rng[16];
+                    gb_vec3 org[16], dir[16];
+                    gb_ray_hit hits[16];
+                    _Alignas(64) int valid[16];
+                    int n = W - x0 < 16 ? W - x0 : 16;
+                    for (int i = 0; i < 16; i++) {
+                        valid[i] = i < n ? -1 : 0;
+                        org[i] = view.origin;
+                        dir[i] = view.forward;
+                        if (i < n) {
+                            rng[i] = k == 0 ? gb_rng_init(seed, (uint32_t)(y * W + x0 + i), s)
+                                            : gb_rng_init(qseed, (uint32_t)(y * W + x0 + i), s * aa + k);
+                            float jx = gb_rng_float(&rng[i]), jy = gb_rng_float(&rng[i]);
+                            dir[i] = gb_view_ray_dir(&view, (float)(x0 + i) + jx, (float)y + jy);
+                        }
                     }
-                }
-                gb_tracer_intersect16(tr, valid, org, dir, hits);
-                r += (uint64_t)n;
-                for (int i = 0; i < n && !e; i++) {
-                    int x = x0 + i;
-                    uint32_t j = ((uint32_t)y * W + x) * spp + s;
-                    gb_vec3 chain, pix = gb_v3s(0.0f);
-                    e = trace_path(tr, o, g, rng[i], org[i], dir[i], hits[i], &row, &smp->first[j], &chain,
-                                   &smp->bsdf[j], &pix, &r);
-                    set3(smp->chain, j, chain);
-                    if (gb_vec3_is_finite(pix)) {
-                        double *p = &sums[3 * ((size_t)y * W + x)];
-                        p[0] += pix.x;
-                        p[1] += pix.y;
-                        p[2] += pix.z;
-                    } else {
-                        nonfinite_row++;
+                    gb_tracer_intersect16(tr, valid, org, dir, hits);
+                    r += (uint64_t)n;
+                    for (int i = 0; i < n && !e; i++) {
+                        int x = x0 + i;
+                        uint32_t j = (((uint32_t)y * W + x) * spp + s) * aa + k;
+                        gb_vec3 chain, pix = gb_v3s(0.0f);
+                        e = trace_path(tr, o, g, rng[i], org[i], dir[i], hits[i], k > 0, k > 0 ? &qrow : &row,
+                                       &smp->first[j], &chain, &smp->bsdf[j], &pix, &r);
+                        set3(smp->chain, j, chain);
+                        if (gb_vec3_is_finite(pix)) {
+                            double *p = &sums[3 * ((size_t)y * W + x)];
+                            p[0] += pix.x;
+                            p[1] += pix.y;
+                            p[2] += pix.z;
+                        } else {
+                            nonfinite_row++;
+                        }
                     }
                 }
             }
         }
         rows[y] = row;
+        qrows[y] = qrow;
         if (e)
             atomic_store(&failed, (int)e);
         atomic_fetch_add(&ray_total, r);
@@ -385,18 +403,22 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
         goto done;
     }
     /* Records are numbered over the rows in order, so that the numbering does not depend on the
-     * thread schedule; rec (the host reference's input) gets them concatenated. */
-    uint64_t base = 0;
+     * thread schedule; rec (the host reference's input) gets them concatenated. Camera-only
+     * records the same, among themselves, marked GB_SAMPLE_QUERY. */
+    uint64_t base = 0, qbase = 0;
+    uint32_t per_px = spp * aa;
     for (int y = 0; y < H; y++) {
         for (int x = 0; x < W; x++)
-            for (uint32_t s = 0; s < spp; s++) {
-                uint32_t j = ((uint32_t)y * W + x) * spp + s;
-                if (smp->first[j] != GB_ID_NONE)
-                    smp->first[j] += (uint32_t)base;
+            for (uint32_t t = 0; t < per_px; t++) {
+                uint32_t j = ((uint32_t)y * W + x) * per_px + t;
+                if (smp->first[j] == GB_ID_NONE)
+                    continue;
+                smp->first[j] += t % aa ? (uint32_t)qbase | GB_SAMPLE_QUERY : (uint32_t)base;
             }
         base += rows[y].count;
-        if (base >= GB_ID_NONE) {
-            st = gb_errorf(GB_NOMEM, "gbgi: too many hit records (%llu) in one round", (unsigned long long)base);
+        qbase += qrows[y].count;
+        if (base >= GB_SAMPLE_QUERY || qbase >= GB_SAMPLE_QUERY - 1u) {
+            st = gb_errorf(GB_NOMEM, "gbgi: too many hit records (%llu) in one round", (unsigned long long)(base + qbase));
             goto done;
         }
     }
@@ -404,6 +426,12 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
         rec->count = 0;
         for (int y = 0; y < H; y++)
             if ((st = append_records(rec, &rows[y])))
+                goto done;
+    }
+    if (qrec) {
+        qrec->count = 0;
+        for (int y = 0; y < H && aa > 1u; y++)
+            if ((st = append_records(qrec, &qrows[y])))
                 goto done;
     }
 done:

@@ -29,6 +29,10 @@
  * sample: first, chain, BSDF and the gathered colour (80). */
 #define GB_DEVICE_BYTES_PER_RECORD 320u
 #define GB_DEVICE_BYTES_PER_SAMPLE 80u
+/* A camera-only sample's record (--aa): 76 bytes on the host; on the device its position,
+ * normal, ω_o, material, key and voxel id (36; 48 with the lookup's temporaries). */
+#define GB_BYTES_PER_QUERY 76u
+#define GB_DEVICE_BYTES_PER_QUERY 48u
 
 void gb_gbgi_opts_default(gb_gbgi_opts *g)
 {
@@ -37,6 +41,7 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
     g->gather = 16;
     g->near_specular = 0.05f;
     g->rr_depth = 2;
+    g->aa = 1;
 }
 
 /* What a checkpoint must carry besides the film so that a resumed render continues with the
@@ -89,8 +94,10 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
     gb_progress_init(&prog, "gbgi", o->quiet);
     size_t npx = (size_t)o->width * o->height;
     double *sums = gb_malloc_array(npx * 3, sizeof(double));
-    gb_records *rows = gb_calloc((size_t)o->height, sizeof(gb_records));
-    gb_records rec = {0};
+    /* Rows 0..H-1: the records of each image row; H..2H-1: its camera-only records (--aa). */
+    gb_records *rows = gb_calloc(2 * (size_t)o->height, sizeof(gb_records));
+    gb_records rec = {0}, qrec = {0};
+    const uint32_t aa = g->aa ? g->aa : 1u;
     gb_samples smp = {0};
     if (!sums || !rows) {
         gb_free(sums);
@@ -154,9 +161,13 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         recs_per_sample = cb.recs_per_sample;
         gb_infof("gbgi: resuming from %s after round %u (%u spp)", g->checkpoint, round, done);
     }
+    /* Bytes per path sample (with its aa − 1 camera-only samples) at r records per path. */
 #define BYTES_PER_SAMPLE(r)                                                                                  \
-    fmax(GB_BYTES_PER_SAMPLE + (r) * GB_BYTES_PER_RECORD_ROUND,                                            \
-         dev ? GB_DEVICE_BYTES_PER_SAMPLE + (r) * GB_DEVICE_BYTES_PER_RECORD : 0.0)
+    fmax((double)aa * GB_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_BYTES_PER_QUERY +                      \
+             (r) * GB_BYTES_PER_RECORD_ROUND,                                                                \
+         dev ? (double)aa * GB_DEVICE_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_DEVICE_BYTES_PER_QUERY +     \
+                   (r) * GB_DEVICE_BYTES_PER_RECORD                                                          \
+             : 0.0)
     t0 = gb_time_now();
     double per_spp = 0.0;
     while (done < total_spp) {
@@ -202,7 +213,8 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         for (size_t i = 0; i < npx * 3; i++)
             sums[i] = 0.0;
         grid_init(&grid, tr, o, voxel_px, seed_r);
-        st = gb_gbgi_pass1(tr, o, g, seed_r, spp_r, rows, dev ? NULL : &rec, &smp, sums, &rs->rays, &rs->nonfinite);
+        st = gb_gbgi_pass1(tr, o, g, seed_r, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
+                           &rs->nonfinite);
         ta = gb_time_now();
         gs->stage[GB_STAGE_PASS1] += ta - tr0;
         uint64_t nrec = 0; /* this round's records (rec holds them only for the host reference) */
@@ -211,13 +223,15 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         uint32_t max_slices = o->max_depth > 2 ? (uint32_t)(o->max_depth - 2) : 0u;
         uint32_t slices = 0, nvox = 0, nedge = 0, nnode = 0;
         if (!st && dev) {
-            grid.spp = spp_r;
+            grid.spp = spp_r * aa; /* samples per pixel: sample j is pixel j / spp */
+            grid.aa = aa;
             grid.gather_m = g->gather;
             grid.seed_lo = (uint32_t)seed_r;
             grid.seed_hi = (uint32_t)(seed_r >> 32);
             grid.flags = g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u;
             gb_gbgi_round_stats drs;
-            st = gb_gbgi_device_round(dev, rows, (uint32_t)o->height, &smp, grid, max_slices, sums, &drs);
+            st = gb_gbgi_device_round(dev, rows, rows + o->height, (uint32_t)o->height, &smp, grid, max_slices, sums,
+                                      &drs);
             for (int k = 0; k < GB_STAGE_COUNT; k++)
                 gs->stage[k] += drs.stage[k];
             slices = drs.slices;
@@ -241,7 +255,8 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             double tc = gb_time_now();
             gs->stage[GB_STAGE_TRANSFER] += tc - tb;
             if (!st)
-                rs->nonfinite += gb_graph_gather_host(&rec, &smp, &gr, g->gather, seed_r, spp_r, g->exact_gather, sums);
+                rs->nonfinite += gb_graph_gather_host(&rec, &qrec, &smp, &gr, grid, g->gather, seed_r, spp_r * aa, aa,
+                                                      g->exact_gather, sums);
             gs->stage[GB_STAGE_GATHER] += gb_time_now() - tc;
             nvox = gr.num_voxels;
             nedge = gr.num_edges;
@@ -249,18 +264,24 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         }
         double td = gb_time_now();
         if (!st) {
+            if (aa > 1u) /* sums hold spp_r·aa camera samples per pixel: their mean, spp_r-weighted */
+                for (size_t i = 0; i < npx * 3; i++)
+                    sums[i] /= (double)aa;
             gb_film_add_sums(film, sums, spp_r);
             gs->records += nrec;
             gs->voxels += nvox;
             gs->edges += nedge;
             gs->nodes += nnode;
             gs->slices = slices;
-            uint64_t host_bytes = nrec * GB_BYTES_PER_RECORD_ROUND +
+            uint64_t nq = 0;
+            for (int y = 0; y < o->height; y++)
+                nq += rows[o->height + y].count;
+            uint64_t host_bytes = nrec * GB_BYTES_PER_RECORD_ROUND + nq * GB_BYTES_PER_QUERY +
                                   (uint64_t)smp.count * GB_BYTES_PER_SAMPLE + npx * 3 * sizeof(double) * 2;
             if (host_bytes > gs->peak_host_bytes)
                 gs->peak_host_bytes = host_bytes;
             if (smp.count)
-                recs_per_sample = (double)nrec / smp.count;
+                recs_per_sample = (double)nrec * aa / smp.count; /* per path sample */
         }
         gb_graph_free(&gr);
         if (st)
@@ -308,10 +329,11 @@ done:
     gs->rounds = round;
     rs->spp = done;
     rs->seconds = gb_time_now() - t0;
-    for (int y = 0; y < o->height; y++)
+    for (int y = 0; y < 2 * o->height; y++)
         gb_records_free(&rows[y]);
     gb_free(rows);
     gb_records_free(&rec);
+    gb_records_free(&qrec);
     gb_samples_free(&smp);
     gb_free(sums);
     return st;

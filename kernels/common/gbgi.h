@@ -87,6 +87,13 @@ GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min)
 #define GB_REC_PRIMARY (1u << 17)  /* first non-specular vertex of a camera path */
 #define GB_REC_MAT_MASK 0xffffu
 
+/* A pixel sample's first record is a camera-only ("query") record, index q in the round's query
+ * records, when its first index is GB_SAMPLE_QUERY | q (GB_ID_NONE has this bit too: test for
+ * it first). Camera-only samples trace the camera ray (and any specular chain) to their first
+ * non-specular vertex and gather there from the voxel its key finds; they add nothing to the
+ * voxels (gbgi --aa). Real records are therefore numbered below 2^31. */
+#define GB_SAMPLE_QUERY 0x80000000u
+
 /* Irradiance vectors (the linear gather of Lambertian pixels): for a voxel,
  *   G_c = 1/N Σ_i [ ω_L,i · Ll_i,c + ω_B,i · (1/q_B,i)(Eb_i,c + T_i,c·L[node_i]_c) ]
  * so that a Lambertian vertex x with normal n_x in the voxel gathers
@@ -128,7 +135,8 @@ typedef struct gb_gbgi_params {
     float tb_scale;    /*        half-encoded tb values are tb / tb_scale */
     gb_u32 seed_lo, seed_hi;
     gb_u32 flags;      /* row 5: GB_GBGI_* */
-    gb_u32 pad0, pad1, pad2;
+    gb_u32 aa;         /*        camera samples per path sample (gbgi --aa) */
+    gb_u32 pad1, pad2;
 } gb_gbgi_params;      /* 96 bytes */
 
 /* gb_gbgi_params.flags */

@@ -321,15 +321,23 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
 }
 
 /* Writes the voxel of each sample's first record (GB_ID_NONE when the path found none): the
- * segments of the CSR that orders the gather by voxel. */
-__kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global uint *rec_voxel, __global uint *seg,
+ * segments of the CSR that orders the gather by voxel. A camera-only sample (GB_SAMPLE_QUERY)
+ * has its voxel from the lookup (q_voxel); when its voxel holds no record, out[j].w = 1 asks
+ * the host to use its path sample's colour instead. */
+__kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global uint *rec_voxel,
+                                   const __global uint *q_voxel, __global uint *seg, __global float4 *out,
                                    gb_gbgi_params p)
 {
     uint j = get_global_id(0);
     if (j >= p.num_samples)
         return;
-    uint r = first[j];
-    seg[j] = r == GB_ID_NONE ? GB_ID_NONE : rec_voxel[r];
+    uint r = first[j], v = GB_ID_NONE;
+    if (r != GB_ID_NONE) {
+        v = (r & GB_SAMPLE_QUERY) ? q_voxel[r & ~GB_SAMPLE_QUERY] : rec_voxel[r];
+        if (v == GB_ID_NONE)
+            out[j] = (float4)(0.0f, 0.0f, 0.0f, 1.0f);
+    }
+    seg[j] = v;
 }
 
 /* DESIGN §6, once per pixel sample j whose first non-specular vertex x is record r in voxel v:
@@ -339,11 +347,13 @@ __kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global ui
  * of M = min(N, gather_m) of the voxel's N records (all of them when N ≤ gather_m).
  * Work-item t handles sample slist[t]: samples come grouped by voxel, and the voxel's records
  * are contiguous (the p_* arrays, in CSR order), so neighbouring work-items read the same
- * cache lines. Reads: samples, the permuted records, l. Writes: out[j] for every j in slist
+ * cache lines. A camera-only sample (GB_SAMPLE_QUERY | q) reads its normal, ω_o and voxel from
+ * the q_* arrays. Reads: samples, the permuted records, l. Writes: out[j] for every j in slist
  * (the host zeroes out, since samples without a record are not in slist). */
 __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *first, const __global float *chain,
                              const __global gb_bsdf *sbsdf, const __global uint *rec_voxel,
                              const __global uint *vox_off, const __global uint *n_oct, const __global uint *wo_oct,
+                             const __global uint *q_voxel, const __global uint *q_noct, const __global uint *q_wooct,
                              const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                              const __global float *p_iqb, const __global half *p_ebtb,
                              const __global uint *p_node, const __global float4 *l, const __global float4 *g,
@@ -353,9 +363,10 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     if (t >= count)
         return;
     uint j = slist[t];
-    uint r = first[j];
-    uint v = rec_voxel[r];
-    gb_vec3 nx = gb_oct_decode(n_oct[r]);
+    uint r = first[j], q = r & ~GB_SAMPLE_QUERY;
+    int query = (r & GB_SAMPLE_QUERY) != 0u;
+    uint v = query ? q_voxel[q] : rec_voxel[r];
+    gb_vec3 nx = gb_oct_decode(query ? q_noct[q] : n_oct[r]);
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
@@ -369,7 +380,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
         return;
     }
     gb_frame f = gb_frame_from_normal(nx);
-    gb_vec3 wo = gb_frame_to_local(f, gb_oct_decode(wo_oct[r]));
+    gb_vec3 wo = gb_frame_to_local(f, gb_oct_decode(query ? q_wooct[q] : wo_oct[r]));
     gb_bsdf_wo fwo = eval_prep(&fx, wo);
     uint a = vox_off[v], nrec = vox_off[v + 1] - a;
     uint m = (p.gather_m != 0u && p.gather_m < nrec) ? p.gather_m : nrec;

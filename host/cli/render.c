@@ -44,6 +44,7 @@ static const char usage_text[] =
     "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 16)\n"
     "      --rr-depth N       record continuations play Russian roulette from path depth N (default 2)\n"
     "      --aa K             K camera samples per path sample, K-1 of them only gather (default 1)\n"
+    "      --near-specular A  GGX alpha below which a vertex is traced through, not voxelised (0.15)\n"
     "      --mem-budget BYTES memory a round may use (default: 1/4 of host memory); K, M, G suffixes\n"
     "      --round-spp N      samples per pixel per round (default: from the memory budget)\n"
     "      --progressive      shrink voxels from round to round (consistent)\n"
@@ -73,7 +74,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -86,7 +87,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"round-spp", required_argument, 0, O_ROUND_SPP}, {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"near-specular", required_argument, 0, O_NEAR}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
     a->spp = -1;
@@ -156,6 +157,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_DEVICE:
         case O_RR_DEPTH:
         case O_AA:
+        case O_NEAR:
         case O_GRAPH_HOST:
         case O_EXACT_GATHER: {
             char msg[192];

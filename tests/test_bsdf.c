@@ -17,6 +17,7 @@
 #include <CL/cl.h>
 
 #include "common/bsdf.h"
+#include "common/gbgi.h"
 
 #ifdef GB_TEST_SANITIZE
 /* ASan+UBSan runs ~3x slower: fewer samples, same properties. */
@@ -505,6 +506,24 @@ static void test_bsdf_eval_wo_matches_eval(void **state)
     }
 }
 
+/* Direction bins (common/gbgi.h) only where the outgoing radiance has a direction: none for
+ * Lambert and for a default glTF dielectric (F0 0.04 over a diffuse base, ~7% glossy), k×k for
+ * metals, more the narrower the lobe, and never above 8×8. */
+static void test_bsdf_bins_only_for_glossy(void **state)
+{
+    (void)state;
+    gb_bsdf lambert = make(0.8f, 0.8f, 0.8f, 0.0f, 1.0f, 0.0f, 0.0f, 1.5f, 0u);
+    gb_bsdf plastic = make(0.75f, 0.75f, 0.7f, 0.0f, 0.5f, 1.0f, 0.0f, 1.5f, 0u);
+    gb_bsdf metal_rough = make(0.9f, 0.9f, 0.9f, 1.0f, 0.6f, 1.0f, 0.0f, 1.5f, 0u);
+    gb_bsdf metal_glossy = make(0.9f, 0.9f, 0.9f, 1.0f, 0.4f, 1.0f, 0.0f, 1.5f, 0u);
+    gb_bsdf metal_sharp = make(0.9f, 0.9f, 0.9f, 1.0f, 0.05f, 1.0f, 0.0f, 1.5f, 0u);
+    assert_int_equal(gb_bins_k(&lambert), 1);
+    assert_int_equal(gb_bins_k(&plastic), 1);
+    assert_true(gb_bins_k(&metal_rough) >= 2);
+    assert_true(gb_bins_k(&metal_glossy) > gb_bins_k(&metal_rough));
+    assert_int_equal(gb_bins_k(&metal_sharp), 8);
+}
+
 /* Every sample is finite with pdf > 0 and a unit wi on the side its flags say; a non-delta
  * sample's pdf is gb_bsdf_pdf(wo, wi) and its weight is gb_bsdf_eval·|cos|/pdf (both computed by
  * the same code on the same values: 1e-6 relative). Same for defensive sampling, whose pdf is
@@ -797,6 +816,7 @@ int main(void)
         cmocka_unit_test(test_bsdf_chi2),
         cmocka_unit_test(test_bsdf_reciprocity),
         cmocka_unit_test(test_bsdf_eval_wo_matches_eval),
+        cmocka_unit_test(test_bsdf_bins_only_for_glossy),
         cmocka_unit_test(test_bsdf_sample_consistency),
         cmocka_unit_test(test_bsdf_is_delta),
         cmocka_unit_test(test_bsdf_degenerate_inputs),

@@ -62,11 +62,23 @@ GB_FN gb_vec3 gb_bin_center(gb_u32 b, gb_u32 k)
 /* 1 when the material is pure Lambert: its outgoing radiance has no direction, one bin. */
 GB_FN int gb_bsdf_is_lambert(const gb_bsdf *b) { return (b->flags & GB_BSDF_LAMBERT) != 0u; }
 
-/* k of the k×k bins a material needs: 1 for Lambert; for glossy lobes k grows with 1/α, so the
- * bin count k² grows with 1/α² as DESIGN §5 asks (a bin is about as wide as the lobe). */
+/* Share of the glossy lobe in what a material reflects, below which its outgoing radiance is
+ * treated as direction-free (one bin): the lobe's albedo estimate at cos θo = ½ against the
+ * diffuse one (gb_bsdf_lobe_probs). A default glTF dielectric (F0 0.04 under a white diffuse
+ * base) is ~7% glossy there: its voxels kept 9 bins at roughness 0.5 for a highlight that its
+ * primary gather resolves exactly anyway. */
+#define GB_BINS_GLOSSY_SHARE 0.15f
+
+/* k of the k×k bins a material needs: 1 for Lambert and mostly diffuse materials; for glossy
+ * lobes k grows with 1/α, so the bin count k² grows with 1/α² as DESIGN §5 asks (a bin is
+ * about as wide as the lobe). */
 GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
 {
     if (gb_bsdf_is_lambert(b))
+        return 1u;
+    float probs[3];
+    gb_bsdf_lobe_probs(b, 0.5f, probs);
+    if (probs[0] < GB_BINS_GLOSSY_SHARE)
         return 1u;
     float k = 0.6f / gb_fmaxf(b->alpha, 1e-3f);
     return (gb_u32)gb_clampf(gb_floorf(k + 0.999f), 1.0f, 8.0f);

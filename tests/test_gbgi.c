@@ -182,6 +182,47 @@ static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
     gb_scene_free(s);
 }
 
+/* The Cornell box with a tall block of default glTF plastic (roughness 0.5, specular 1: F0 0.04
+ * over a diffuse base): mostly diffuse, so its pixels take the split gather (irradiance vector
+ * for the diffuse lobe, a few samples for the glossy one). */
+static gb_scene *cornell_plastic(void)
+{
+    gb_scene *s = cornell();
+    gb_material plastic = gb_sb_lambert(0.6f, 0.6f, 0.55f, 0, 0, 0, 0);
+    plastic.roughness = 0.5f;
+    plastic.specular = 1.0f;
+    uint32_t mp = gb_sb_add_material(s, plastic);
+    for (uint32_t t = 20; t < 30; t++)
+        s->tri_material[t] = mp;
+    gb_sb_finish(s);
+    return s;
+}
+
+/* The split gather against the sample-by-sample one (--exact-gather, every pixel over M of its
+ * voxel's samples with the full BSDF): the same estimate but for the coupling g(μ) taken at the
+ * voxel's normal, so the image means agree; measured 0.04% apart on this scene, bound 2%. */
+static void test_gbgi_split_gather_matches_exact(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = cornell_plastic();
+    const int w = 32, h = 32;
+    gb_render_opts o;
+    base_opts(&o, w, h, 64, 32, 5);
+    gb_gbgi_opts g;
+    gbgi_defaults(&g);
+    g.round_spp = 64;
+    float *split = render(s, &o, &g, NULL);
+    g.exact_gather = 1;
+    float *exact = render(s, &o, &g, NULL);
+    double ms = mean_of(split, w * h), me = mean_of(exact, w * h);
+    printf("plastic cornell 64 spp: mean split %.4f exact %.4f (ratio %.4f)\n", ms, me, ms / me);
+    assert_true(all_finite(split, w * h));
+    assert_true(fabs(ms / me - 1.0) < 0.02);
+    free(split);
+    free(exact);
+    gb_scene_free(s);
+}
+
 /* Camera-only samples (--aa): at the same 4 paths per pixel, 4 camera samples per path gather
  * the same voxels from 4× as many pixel positions, so the pixel-coverage noise (the light's
  * edge, the blocks' silhouettes) falls and nothing else moves: relMSE against the 4096-spp
@@ -608,9 +649,11 @@ static void test_gbgi_same_image_for_any_work_group_size(void **state)
 static void test_gbgi_device_matches_host(void **state)
 {
     NEED_DEVICE(state);
-    gb_scene *s = cornell_specular();
     const int w = 32, h = 24;
-    for (uint32_t aa = 1; aa <= 3; aa += 2) { /* and with camera-only samples (--aa 3) */
+    for (int run = 0; run < 3; run++) {
+        /* The specular scene, with camera-only samples (--aa 3), and the split gather. */
+        gb_scene *s = run < 2 ? cornell_specular() : cornell_plastic();
+        uint32_t aa = run == 1 ? 3u : 1u;
         gb_render_opts o;
         base_opts(&o, w, h, 8, 32, 77);
         gb_gbgi_opts g;
@@ -623,8 +666,8 @@ static void test_gbgi_device_matches_host(void **state)
         float *host = render(s, &o, &g, &gh);
         gb_metrics m;
         gb_metrics_compute(dev, host, w, h, &m);
-        printf("device vs host, aa %u: relMSE %.3g, max abs %.3g, %u vs %u voxels, %u B/record on the device\n",
-               (unsigned)aa, m.relmse, m.max_abs_diff, (unsigned)gd.voxels, (unsigned)gh.voxels, gd.bytes_per_record);
+        printf("device vs host, run %d, aa %u: relMSE %.3g, max abs %.3g, %u vs %u voxels, %u B/record on the device\n",
+               run, (unsigned)aa, m.relmse, m.max_abs_diff, (unsigned)gd.voxels, (unsigned)gh.voxels, gd.bytes_per_record);
         assert_int_equal(gd.voxels, gh.voxels);
         assert_int_equal(gd.edges, gh.edges);
         assert_true(gd.bytes_per_record <= 64);
@@ -632,8 +675,8 @@ static void test_gbgi_device_matches_host(void **state)
         assert_true(gd.peak_device_bytes > 0);
         free(dev);
         free(host);
+        gb_scene_free(s);
     }
-    gb_scene_free(s);
 }
 #endif
 
@@ -645,6 +688,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_furnace_rho_099),
         cmocka_unit_test(test_gbgi_cornell_beats_pt_at_equal_spp),
         cmocka_unit_test(test_gbgi_camera_samples_lower_error),
+        cmocka_unit_test(test_gbgi_split_gather_matches_exact),
         cmocka_unit_test(test_gbgi_tiny_voxels_match_pt_mean),
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),

@@ -127,9 +127,9 @@ uint32_t gb_graph_transfer_host(gb_graph *gr, uint32_t max_slices);
 /* samples_per_pixel = spp·aa; qrec holds the camera-only records (count 0 when aa = 1), whose
  * voxels grid finds (a camera-only sample whose voxel has no record takes the value of its
  * path's own sample). */
-uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, const gb_samples *smp,
-                              const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m, uint64_t seed,
-                              uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums);
+uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const gb_records *qrec,
+                              const gb_samples *smp, const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m,
+                              uint64_t seed, uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums);
 
 /* Voxel key of a point (GB_KEY_EMPTY when out of range). */
 uint64_t gb_grid_key(gb_gbgi_params grid, const float *p, gb_vec3 n, uint32_t material);

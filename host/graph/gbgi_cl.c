@@ -612,7 +612,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = mk(dev, b, B_G, 48 * (size_t)nv, NULL)))
         goto done;
     a = (arg_list){dev->k[K_IRRADIANCE], 0, CL_SUCCESS};
-    ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G]);
+    ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_VOXN],
+         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_G]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))

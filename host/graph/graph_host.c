@@ -382,14 +382,19 @@ uint32_t gb_graph_transfer_host(gb_graph *gr, uint32_t max_slices)
     return slices;
 }
 
-/* Irradiance vectors of every voxel (common/gbgi.h): 9 floats per voxel, g[9v + 3c + k]. */
-static float *irradiance_vectors(const gb_records *rec, const gb_graph *gr)
+/* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
+ * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
+ * g(n_v·ω) (gb_gbgi_irradiance in gbgi.cl). */
+static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, int exact)
 {
-    float *g = gb_calloc((size_t)gr->num_voxels * 9 + 9, sizeof(float));
+    float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
     if (!g)
         return NULL;
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
         uint32_t a = gr->vox_rec_off[v], z = gr->vox_rec_off[v + 1];
+        gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
+        gb_vec3 nv = ld3(gr->vox_n, v);
+        int split = !exact && gb_bsdf_mostly_diffuse(&fb);
         float acc[9] = {0};
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
@@ -398,6 +403,10 @@ static float *irradiance_vectors(const gb_records *rec, const gb_graph *gr)
             if (gr->rec_node[i] != GB_ID_NONE)
                 in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
             in = gb_vec3_scale(in, rec->inv_qb[i]);
+            if (split) {
+                ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wl)));
+                in = gb_vec3_scale(in, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wb)));
+            }
             const float lc[3] = {ll.x, ll.y, ll.z}, ic[3] = {in.x, in.y, in.z};
             for (int c = 0; c < 3; c++) {
                 acc[3 * c] += wl.x * lc[c] + wb.x * ic[c];
@@ -406,7 +415,8 @@ static float *irradiance_vectors(const gb_records *rec, const gb_graph *gr)
             }
         }
         for (int k = 0; k < 9; k++)
-            g[9 * (size_t)v + k] = acc[k] / (float)(z - a);
+            g[10 * (size_t)v + k] = acc[k] / (float)(z - a);
+        g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
     }
     return g;
 }
@@ -444,12 +454,12 @@ static uint32_t *query_voxels(const gb_records *qrec, const gb_graph *gr, gb_gbg
     return qv;
 }
 
-uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, const gb_samples *smp,
-                              const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m, uint64_t seed,
-                              uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums)
+uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const gb_records *qrec,
+                              const gb_samples *smp, const gb_graph *gr, gb_gbgi_params grid, uint32_t gather_m,
+                              uint64_t seed, uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums)
 {
     uint64_t nonfinite = 0;
-    float *g = exact ? NULL : irradiance_vectors(rec, gr);
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, exact);
     uint32_t *qv = qrec && qrec->count ? query_voxels(qrec, gr, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
@@ -470,7 +480,7 @@ uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, con
             gb_vec3 nx = gb_oct_decode(query ? qrec->n_oct[q] : rec->n_oct[r]);
             const gb_bsdf *fx = &smp->bsdf[j];
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
-                const float *gv = &g[9 * (size_t)v];
+                const float *gv = &g[10 * (size_t)v];
                 gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
                                   gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
                                   gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
@@ -482,6 +492,20 @@ uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, con
                 uint32_t m = (gather_m && gather_m < nrec) ? gather_m : nrec;
                 gb_rng rng = gb_rng_init(seed ^ 0x5bd1e995u, j, 0x9a7e);
                 float u = gb_rng_float(&rng);
+                gb_bsdf_wo fwo = gb_bsdf_wo_make(fx, wo);
+                gb_vec3 cd = gb_v3s(0.0f);
+                int diffuse = 1;
+                if (!exact && g[10 * (size_t)v + 9] != 0.0f) {
+                    /* Split gather of a mostly diffuse voxel (as gb_gbgi_gather). */
+                    const float *gv = &g[10 * (size_t)v];
+                    float kd = (fwo.ok && fwo.gmean > 0.0f) ? fwo.kd_o / fwo.gmean * GB_INV_PI : 0.0f;
+                    gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
+                                      gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
+                                      gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
+                    cd = gb_vec3_mul(e, gb_vec3_scale(fx->base_color, kd));
+                    diffuse = 0;
+                    m = gb_split_gather_m(m);
+                }
                 c = gb_v3s(0.0f);
                 for (uint32_t t = 0; t < m; t++) {
                     /* Stratified subset when N > M: one sample from each of M strata, weight 1/M. */
@@ -491,16 +515,16 @@ uint64_t gb_graph_gather_host(const gb_records *rec, const gb_records *qrec, con
                     uint32_t i = gr->vox_recs[a + k];
                     gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(rec->wl_oct[i]));
                     gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(rec->wb_oct[i]));
-                    gb_vec3 fl = gb_bsdf_eval(fx, wo, wl);
+                    gb_vec3 fl = gb_bsdf_eval_wo_lobes(fx, &fwo, wl, diffuse);
                     c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(rec->ll, i)), gb_fabsf(wl.z)));
-                    gb_vec3 fbv =
-                        gb_vec3_scale(gb_bsdf_eval(fx, wo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), rec->inv_qb[i]));
+                    gb_vec3 fbv = gb_vec3_scale(gb_bsdf_eval_wo_lobes(fx, &fwo, wb, diffuse),
+                                                gb_reuse_cos_over_q(gb_fabsf(wb.z), rec->inv_qb[i]));
                     gb_vec3 in = ld3(rec->eb, i);
                     if (gr->rec_node[i] != GB_ID_NONE)
                         in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
                     c = gb_vec3_add(c, gb_vec3_mul(fbv, in));
                 }
-                c = gb_vec3_mul(gb_vec3_scale(c, 1.0f / (float)m), ld3(smp->chain, j));
+                c = gb_vec3_mul(gb_vec3_add(cd, gb_vec3_scale(c, 1.0f / (float)m)), ld3(smp->chain, j));
             }
         }
         if (!query)

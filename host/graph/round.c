@@ -255,7 +255,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             double tc = gb_time_now();
             gs->stage[GB_STAGE_TRANSFER] += tc - tb;
             if (!st)
-                rs->nonfinite += gb_graph_gather_host(&rec, &qrec, &smp, &gr, grid, g->gather, seed_r, spp_r * aa, aa,
+                rs->nonfinite += gb_graph_gather_host(sc, &rec, &qrec, &smp, &gr, grid, g->gather, seed_r, spp_r * aa, aa,
                                                       g->exact_gather, sums);
             gs->stage[GB_STAGE_GATHER] += gb_time_now() - tc;
             nvox = gr.num_voxels;

@@ -89,6 +89,8 @@ typedef struct gb_bsdf_wo {
 } gb_bsdf_wo;
 GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo);
 GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi);
+/* The same with the diffuse lobe left out when diffuse is 0 (the glossy lobe alone). */
+GB_FN gb_vec3 gb_bsdf_eval_wo_lobes(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diffuse);
 
 /* Solid-angle pdf with which gb_bsdf_sample() produces wi through a non-delta lobe (lobe
  * selection included); 0 for directions only a delta lobe reaches. */
@@ -459,19 +461,19 @@ GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo)
     return c;
 }
 
-GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
+GB_FN gb_vec3 gb_bsdf_eval_wo_lobes(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diffuse)
 {
     if (!c->ok || !(c->wo_z * wi.z > 0.0f) || !(gb_fabsf(wi.z) >= GB_COS_EPS))
         return gb_v3s(0.0f);
     if (b->flags & GB_BSDF_LAMBERT)
-        return gb_vec3_scale(b->base_color, GB_INV_PI);
+        return diffuse ? gb_vec3_scale(b->base_color, GB_INV_PI) : gb_v3s(0.0f);
     wi.z *= c->side;
     /* gb_bsdf_eval_upper() with the wo factors of c. */
     gb_vec3 wo = c->wo;
     gb_vec3 h = gb_vec3_normalize(gb_vec3_add(wo, wi));
     float voh = gb_clampf(gb_vec3_dot(wo, h), 0.0f, 1.0f);
     gb_vec3 f = gb_v3s(0.0f);
-    if (gb_bsdf_has_diffuse(b)) {
+    if (diffuse && gb_bsdf_has_diffuse(b)) {
 #ifdef GB_BSDF_GLTF_LITERAL_MIX
         gb_vec3 fr = gb_fresnel_schlick3(c->f0, 1.0f, voh);
         float kd = gb_bsdf_w_opaque(b) * (1.0f - b->specular * gb_vec3_max_comp(fr)) * GB_INV_PI;
@@ -500,6 +502,11 @@ GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
         f = gb_vec3_madd(f, sc, dg);
     }
     return f;
+}
+
+GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
+{
+    return gb_bsdf_eval_wo_lobes(b, c, wi, 1);
 }
 
 GB_FN float gb_bsdf_pdf(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)

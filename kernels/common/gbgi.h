@@ -69,6 +69,35 @@ GB_FN int gb_bsdf_is_lambert(const gb_bsdf *b) { return (b->flags & GB_BSDF_LAMB
  * primary gather resolves exactly anyway. */
 #define GB_BINS_GLOSSY_SHARE 0.15f
 
+/* The same share, below which a gather splits: the diffuse lobe through the voxel's irradiance
+ * vector weighted by the diffuse coupling g(μ), the glossy lobe through a few samples
+ * (gbgi.cl's gb_gbgi_gather). A default glTF dielectric is 7% glossy at 60° over a white base,
+ * 16% over a mid-grey texture. */
+#define GB_SPLIT_GLOSSY_SHARE 0.3f
+
+/* 1 for a material (not Lambert) with a diffuse lobe whose glossy lobe stays under
+ * GB_SPLIT_GLOSSY_SHARE, and no glass: its pixels gather the split way. */
+GB_FN int gb_bsdf_mostly_diffuse(const gb_bsdf *b)
+{
+    if (gb_bsdf_is_lambert(b) || !gb_bsdf_has_diffuse(b))
+        return 0;
+    float probs[3];
+    gb_bsdf_lobe_probs(b, 0.5f, probs);
+    return probs[0] < GB_SPLIT_GLOSSY_SHARE && probs[2] <= 0.0f;
+}
+
+/* Weight of a sample direction with cosine mu (against the voxel's normal) in the irradiance
+ * vector of a voxel whose representative BSDF is b: the diffuse coupling g(μ) of a mostly
+ * diffuse material (gb_bsdf_eval_upper), 1 for Lambert. */
+GB_FN float gb_irradiance_weight(const gb_bsdf *b, int mostly_diffuse, float mu)
+{
+    return mostly_diffuse ? gb_bsdf_diffuse_g(b, gb_clampf(mu, 0.0f, 1.0f)) : 1.0f;
+}
+
+/* Samples of the glossy lobe in a split gather: a quarter of --gather's M (at least 1), as
+ * that lobe carries under GB_BINS_GLOSSY_SHARE of the light. */
+GB_FN gb_u32 gb_split_gather_m(gb_u32 m) { return m >= 8u ? m / 4u : (m > 1u ? 2u : 1u); }
+
 /* k of the k×k bins a material needs: 1 for Lambert and mostly diffuse materials; for glossy
  * lobes k grows with 1/α, so the bin count k² grows with 1/α² as DESIGN §5 asks (a bin is
  * about as wide as the lobe). */

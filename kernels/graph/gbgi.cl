@@ -54,14 +54,15 @@ GB_FN gb_bsdf_wo eval_prep(const gb_bsdf *b, gb_vec3 wo)
     return gb_bsdf_wo_make(b, wo);
 #endif
 }
-GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi)
+GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diffuse)
 {
 #ifdef GB_LAMBERT_ONLY
+    (void)diffuse;
     if (!(c->wo_z * wi.z > 0.0f))
         return gb_v3s(0.0f);
     return gb_vec3_scale(b->base_color, GB_INV_PI);
 #else
-    return gb_bsdf_eval_wo(b, c, wi);
+    return gb_bsdf_eval_wo_lobes(b, c, wi, diffuse);
 #endif
 }
 
@@ -224,8 +225,8 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(p_wl[q]));
         gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(p_wb[q]));
-        gb_vec3 fl = eval_f(&fb, &fwo, wl);
-        gb_vec3 fbv = gb_vec3_scale(eval_f(&fb, &fwo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[q]));
+        gb_vec3 fl = eval_f(&fb, &fwo, wl, 1);
+        gb_vec3 fbv = gb_vec3_scale(eval_f(&fb, &fwo, wb, 1), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[q]));
         dsum = gb_vec3_add(dsum, gb_vec3_scale(gb_vec3_mul(fl, ld3(p_ll, q)), gb_fabsf(wl.z)));
         dsum = gb_vec3_add(dsum, gb_vec3_mul(fbv, ld_eb(p_ebtb, q, p.eb_scale)));
         uint e = p_edge[q];
@@ -290,17 +291,30 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
         part[get_group_id(0)] = scratch[0];
 }
 
-/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer: g[3v + c] = G_c.
- * Reads: the permuted records of the voxel and l. Writes: g. */
+/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer: g[3v + c] = G_c. A
+ * mostly diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample
+ * by the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe
+ * from it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l,
+ * the voxel's normal, albedo, key and material. Writes: g. */
 __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global uint *p_wl, const __global float *p_ll,
                                  const __global uint *p_wb, const __global float *p_iqb,
                                  const __global half *p_ebtb, const __global uint *p_node,
-                                 const __global float4 *l, __global float4 *g, gb_gbgi_params p)
+                                 const __global float4 *l, const __global float *vox_n,
+                                 const __global float *vox_alb, const __global ulong *vkeys,
+                                 const __global gb_material *materials, __global float4 *g, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
         return;
     uint a = vox_off[v], z = vox_off[v + 1];
+#ifndef GB_LAMBERT_ONLY
+    gb_vec3 nv = ld3(vox_n, v);
+    uint m = gb_voxel_key_material(vkeys[v]);
+    gb_bsdf fb = material_bsdf(&materials[m < p.num_materials ? m : 0u], ld3(vox_alb, v));
+    int split = !(p.flags & GB_GBGI_EXACT_GATHER) && gb_bsdf_mostly_diffuse(&fb);
+#else
+    const int split = 0;
+#endif
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
@@ -310,12 +324,18 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         if (node != GB_ID_NONE)
             in = gb_vec3_add(in, gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)));
         in = gb_vec3_scale(in, p_iqb[q]);
+#ifndef GB_LAMBERT_ONLY
+        if (split) {
+            ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wl)));
+            in = gb_vec3_scale(in, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wb)));
+        }
+#endif
         gr = gb_vec3_add(gr, gb_vec3_add(gb_vec3_scale(wl, ll.x), gb_vec3_scale(wb, in.x)));
         gg = gb_vec3_add(gg, gb_vec3_add(gb_vec3_scale(wl, ll.y), gb_vec3_scale(wb, in.y)));
         gbl = gb_vec3_add(gbl, gb_vec3_add(gb_vec3_scale(wl, ll.z), gb_vec3_scale(wb, in.z)));
     }
     float inv_n = 1.0f / (float)(z - a);
-    g[3 * v] = (float4)(gr.x, gr.y, gr.z, 0.0f) * inv_n;
+    g[3 * v] = (float4)(gr.x * inv_n, gr.y * inv_n, gr.z * inv_n, split ? 1.0f : 0.0f);
     g[3 * v + 1] = (float4)(gg.x, gg.y, gg.z, 0.0f) * inv_n;
     g[3 * v + 2] = (float4)(gbl.x, gbl.y, gbl.z, 0.0f) * inv_n;
 }
@@ -384,6 +404,23 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_bsdf_wo fwo = eval_prep(&fx, wo);
     uint a = vox_off[v], nrec = vox_off[v + 1] - a;
     uint m = (p.gather_m != 0u && p.gather_m < nrec) ? p.gather_m : nrec;
+    gb_vec3 cd = gb_v3s(0.0f);
+    int diffuse = 1;
+#ifndef GB_LAMBERT_ONLY
+    float4 g0 = g[3 * v];
+    if (g0.w != 0.0f && !(fx.flags & GB_BSDF_LAMBERT)) {
+        /* Split gather of a mostly diffuse voxel: the diffuse lobe, base/π · w·g(μo)/G ·
+         * max(0, n_x · G') over all N samples, then the glossy lobe alone over a few. */
+        float4 g1 = g[3 * v + 1], g2 = g[3 * v + 2];
+        float kd = (fwo.ok && fwo.gmean > 0.0f) ? fwo.kd_o / fwo.gmean * GB_INV_PI : 0.0f;
+        gb_vec3 e = gb_v3(gb_fmaxf(nx.x * g0.x + nx.y * g0.y + nx.z * g0.z, 0.0f),
+                          gb_fmaxf(nx.x * g1.x + nx.y * g1.y + nx.z * g1.z, 0.0f),
+                          gb_fmaxf(nx.x * g2.x + nx.y * g2.y + nx.z * g2.z, 0.0f));
+        cd = gb_vec3_mul(e, gb_vec3_scale(fx.base_color, kd));
+        diffuse = 0;
+        m = gb_split_gather_m(m);
+    }
+#endif
     gb_rng rng = gb_rng_init(((ulong)p.seed_hi << 32 | p.seed_lo) ^ 0x5bd1e995UL, j, 0x9a7eu);
     float u = gb_rng_float(&rng);
     gb_vec3 c = gb_v3s(0.0f);
@@ -394,16 +431,16 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
         uint i = a + kk;
         gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(p_wl[i]));
         gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(p_wb[i]));
-        gb_vec3 fl = eval_f(&fx, &fwo, wl);
+        gb_vec3 fl = eval_f(&fx, &fwo, wl, diffuse);
         c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(p_ll, i)), gb_fabsf(wl.z)));
-        gb_vec3 fbv = gb_vec3_scale(eval_f(&fx, &fwo, wb), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[i]));
+        gb_vec3 fbv = gb_vec3_scale(eval_f(&fx, &fwo, wb, diffuse), gb_reuse_cos_over_q(gb_fabsf(wb.z), p_iqb[i]));
         gb_vec3 in = ld_eb(p_ebtb, i, p.eb_scale);
         uint node = p_node[i];
         if (node != GB_ID_NONE)
             in = gb_vec3_add(in, gb_vec3_mul(ld_tb(p_ebtb, i, p.tb_scale), ld4(l, node)));
         c = gb_vec3_add(c, gb_vec3_mul(fbv, in));
     }
-    c = gb_vec3_mul(gb_vec3_scale(c, 1.0f / (float)m), tc);
+    c = gb_vec3_mul(gb_vec3_add(cd, gb_vec3_scale(c, 1.0f / (float)m)), tc);
     out[j] = (float4)(c.x, c.y, c.z, 0.0f);
 }
 

@@ -2,6 +2,7 @@
 #include "cl/buffer.h"
 
 #include <stdlib.h>
+#include <string.h>
 #include <sys/mman.h>
 
 #include "cl/check.h"
@@ -9,9 +10,12 @@
 #include "core/log.h"
 
 /* On a CPU device (PoCL), device memory is host memory, and a fresh buffer costs a page fault
- * per 4 KiB page on first touch: 17% of a small gbgi render (perf). Large buffers are therefore
- * allocated here, 2 MiB-aligned with transparent huge pages requested (madvise), and handed to
- * the device with CL_MEM_USE_HOST_PTR; the destructor callback frees them. */
+ * per 4 KiB page on first touch: 17% of a small gbgi render (perf). Large buffers asked for with
+ * GB_CL_MEM_HUGE are therefore allocated here, 2 MiB-aligned with transparent huge pages
+ * requested (madvise), and handed to the device with CL_MEM_USE_HOST_PTR; the destructor
+ * callback frees them. Not for every buffer: physically contiguous memory makes the radix
+ * scatter's 256 write streams, a power-of-two apart for uniform keys, fall into the same cache
+ * sets (gbgi bench kernels: csr_build 36 → 9 M items/s). GBGI_HUGE_PAGES=0 turns it off. */
 #define HUGE_PAGE_BYTES ((size_t)2 << 20)
 #define HUGE_MIN_BYTES ((size_t)4 << 20)
 
@@ -49,9 +53,18 @@ gb_status gb_cl_buffer_create(gb_cl_context *ctx, cl_mem_flags flags, size_t siz
         return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes exceeds the largest allocation of %s (%llu bytes)",
                          size, ctx->info.name, (unsigned long long)ctx->info.max_alloc_bytes);
     void *huge = NULL;
-    if (!host_ptr && !(flags & (CL_MEM_USE_HOST_PTR | CL_MEM_ALLOC_HOST_PTR | CL_MEM_COPY_HOST_PTR)) &&
-        (ctx->info.type & CL_DEVICE_TYPE_CPU) && size >= HUGE_MIN_BYTES && !huge_alloc(size, &huge))
-        return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes: out of host memory", size);
+    const char *hp = getenv("GBGI_HUGE_PAGES");
+    int want_huge = (flags & GB_CL_MEM_HUGE) != 0 && !(flags & (CL_MEM_USE_HOST_PTR | CL_MEM_ALLOC_HOST_PTR)) &&
+                    (ctx->info.type & CL_DEVICE_TYPE_CPU) && size >= HUGE_MIN_BYTES && !(hp && strcmp(hp, "0") == 0);
+    flags &= ~GB_CL_MEM_HUGE;
+    if (want_huge) {
+        if (!huge_alloc(size, &huge))
+            return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes: out of host memory", size);
+        if (flags & CL_MEM_COPY_HOST_PTR) {
+            memcpy(huge, host_ptr, size);
+            flags &= ~(cl_mem_flags)CL_MEM_COPY_HOST_PTR;
+        }
+    }
     if (huge) {
         GB_CL_TRY_PAR(*out = clCreateBuffer(ctx->context, flags | CL_MEM_USE_HOST_PTR, size, huge, &err), err, st,
                       fail);

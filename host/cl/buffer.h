@@ -16,6 +16,10 @@
 gb_status gb_cl_buffer_create(gb_cl_context *ctx, cl_mem_flags flags, size_t size, void *host_ptr,
                               cl_mem *out);
 
+/* gbgi's own flag for gb_cl_buffer_create (never passed to OpenCL): on a CPU device, a buffer of
+ * 4 MiB or more lives in transparent huge pages (see buffer.c for when that pays). */
+#define GB_CL_MEM_HUGE ((cl_mem_flags)1 << 62)
+
 /* Releases a buffer made by gb_cl_buffer_create() and takes its size off the count. NULL does
  * nothing; *buf is set to NULL. */
 void gb_cl_buffer_release(gb_cl_context *ctx, cl_mem *buf);

@@ -235,7 +235,8 @@ static gb_status mk(gb_gbgi_device *dev, cl_mem *b, int i, size_t bytes, const v
         return src ? gb_cl_buffer_write(dev->ctx, b[i], bytes, src) : GB_OK;
     }
     gb_cl_buffer_release(dev->ctx, &dev->pool[i]); /* too small: give it back before growing */
-    cl_mem_flags fl = CL_MEM_READ_WRITE | (src ? CL_MEM_COPY_HOST_PTR : 0);
+    /* Huge pages for the round's buffers: written once per round, faulted in 2 MiB at a time. */
+    cl_mem_flags fl = CL_MEM_READ_WRITE | GB_CL_MEM_HUGE | (src ? CL_MEM_COPY_HOST_PTR : 0);
     dev->size[i] = bytes;
     return gb_cl_buffer_create(dev->ctx, fl, bytes, (void *)src, &b[i]);
 }

@@ -52,6 +52,16 @@ static void test_cli_help_version_and_usage_errors(void **state)
     assert_int_equal(run("render -o a.exr --mode bidir", NULL), 2);
     assert_int_equal(run("render -o a.exr --bogus", NULL), 2);
     assert_int_equal(run("render a.gltf b.gltf -o a.exr", NULL), 2);
+    /* gbgi options out of range: a usage error naming the option, nothing written. */
+    assert_int_equal(run("render -o a.exr --mode gbgi --aa 0", "e.txt"), 2);
+    e = slurp("e.txt");
+    assert_non_null(strstr(e, "--aa must be"));
+    free(e);
+    assert_int_equal(run("render -o a.exr --mode gbgi --rr-depth 1", "e.txt"), 2);
+    e = slurp("e.txt");
+    assert_non_null(strstr(e, "--rr-depth must be"));
+    free(e);
+    assert_int_equal(run("render -o a.exr --mode gbgi --near-specular 2", NULL), 2);
     assert_false(exists("a.exr"));
 }
 

@@ -304,6 +304,21 @@ static double tick(double *t)
     return d;
 }
 
+/* Voxel keys of p.num_records points (buffers pos, noct, mat of b) into b[keys]; a point out of
+ * the key's range sets b[B_STATUS]. */
+static gb_status launch_keys(gb_gbgi_device *dev, cl_mem *b, int pos, int noct, int mat, int keys, gb_gbgi_params p)
+{
+    gb_status st = GB_OK;
+    arg_list a = {dev->k[K_KEYS], 0, CL_SUCCESS};
+    ARGS(&a, b[pos], b[noct], b[mat], b[keys]);
+    arg(&a, sizeof p, &p);
+    ARGS(&a, b[B_STATUS]);
+    GB_CL_TRY(a.err, st, done);
+    st = launch(dev, dev->k[K_KEYS], p.num_records, "gb_gbgi_keys");
+done:
+    return st;
+}
+
 gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, const gb_records *qrows,
                                uint32_t num_rows, const gb_samples *smp, gb_gbgi_params p, uint32_t max_slices,
                                double *sums, gb_gbgi_round_stats *rs)
@@ -399,12 +414,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = mk(dev, b, B_KEYS, 8 * (size_t)n, NULL)) || (st = mk(dev, b, B_RECVOX, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_VKEYS, 8 * (size_t)n, NULL)))
         goto done;
-    a = (arg_list){dev->k[K_KEYS], 0, CL_SUCCESS};
-    ARGS(&a, b[B_POS], b[B_NOCT], b[B_MAT], b[B_KEYS]);
-    arg(&a, sizeof p, &p);
-    ARGS(&a, b[B_STATUS]);
-    GB_CL_TRY(a.err, st, done);
-    if ((st = launch(dev, dev->k[K_KEYS], n, "gb_gbgi_keys")))
+    if ((st = launch_keys(dev, b, B_POS, B_NOCT, B_MAT, B_KEYS, p)))
         goto done;
     uint32_t kst = 0;
     if ((st = gb_cl_buffer_read(dev->ctx, b[B_STATUS], 4, &kst)))
@@ -427,12 +437,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         pq.num_records = nq;
         if ((st = mk(dev, b, B_QKEYS, 8 * (size_t)nq, NULL)))
             goto done;
-        a = (arg_list){dev->k[K_KEYS], 0, CL_SUCCESS};
-        ARGS(&a, b[B_QPOS], b[B_QNOCT], b[B_QMAT], b[B_QKEYS]);
-        arg(&a, sizeof pq, &pq);
-        ARGS(&a, b[B_STATUS]);
-        GB_CL_TRY(a.err, st, done);
-        if ((st = launch(dev, dev->k[K_KEYS], nq, "gb_gbgi_keys")) ||
+        if ((st = launch_keys(dev, b, B_QPOS, B_QNOCT, B_QMAT, B_QKEYS, pq)) ||
             (st = gb_cl_hash_lookup(dev->graph, vh, b[B_QKEYS], nq, b[B_QVOX])))
             goto done;
     }

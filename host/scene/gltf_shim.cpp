@@ -75,6 +75,9 @@ extern "C" {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Largest emitted radiance or light intensity accepted: far inside float, whose products with
+// throughputs and 1/pdf must not overflow.
+constexpr double kMaxRadiance = 1e30;
 
 // A growable array on gb_realloc, so that fault injection reaches the loader's own arrays.
 template <typename T>
@@ -948,6 +951,9 @@ void add_light(Ctx &c, int ni, const Mat &M)
                            n, li, ni, col[k]));
     }
     for (int k = 0; k < 3; k++) {
+        if (!(col[k] * L.intensity <= kMaxRadiance))
+            fail(gb_errorf(GB_GLTF, "%s: light %d (node %d): intensity × color %g is beyond %g", n, li, ni,
+                           col[k] * L.intensity, kMaxRadiance));
         g.intensity[k] = float(col[k] * L.intensity);
         g.position[k] = float(M.m[12 + k]);
     }
@@ -1197,7 +1203,14 @@ void convert_material(Ctx &c, int mi)
     // radiance they mean is unambiguous), negative ones are clamped to 0.
     for (size_t k = 0; k < 3 && k < mt.emissiveFactor.size(); k++) {
         double e = finite(mt.emissiveFactor[k], "emissiveFactor");
-        g.emissive[k] = float((e < 0.0 ? 0.0 : e) * strength);
+        double le = (e < 0.0 ? 0.0 : e) * strength;
+        // Radiance must stay far inside float (throughputs and pdfs multiply it): a finite
+        // double such as emissiveStrength 5e105 would become inf (found by the fuzzer).
+        if (!(le <= kMaxRadiance))
+            fail(gb_errorf(GB_GLTF, "%s: %s: emissive radiance %g (emissiveFactor × emissiveStrength) is "
+                                    "beyond %g",
+                           n, whob, le, kMaxRadiance));
+        g.emissive[k] = float(le);
     }
     if (mt.alphaMode != "OPAQUE" && !c.warned_alpha) {
         c.warned_alpha = true;

@@ -41,7 +41,7 @@ static const char usage_text[] =
     "      --mode pt|gbgi     integrator (default pt)\n"
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default 2)\n"
-    "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 16)\n"
+    "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 8)\n"
     "      --rr-depth N       record continuations play Russian roulette from path depth N (default 2)\n"
     "      --aa K             K camera samples per path sample, K-1 of them only gather (default 1)\n"
     "      --near-specular A  GGX alpha below which a vertex is traced through, not voxelised (0.15)\n"

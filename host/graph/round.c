@@ -38,7 +38,7 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
 {
     memset(g, 0, sizeof *g);
     g->voxel_px = 2.0f;
-    g->gather = 16;
+    g->gather = 8;
     g->near_specular = 0.15f;
     g->rr_depth = 2;
     g->aa = 1;

@@ -404,8 +404,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
             in = gb_vec3_scale(in, rec->inv_qb[i]);
             if (split) {
-                ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wl)));
-                in = gb_vec3_scale(in, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wb)));
+                ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
+                in = gb_vec3_scale(in, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
             }
             const float lc[3] = {ll.x, ll.y, ll.z}, ic[3] = {in.x, in.y, in.z};
             for (int c = 0; c < 3; c++) {

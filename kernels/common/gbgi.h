@@ -87,11 +87,11 @@ GB_FN int gb_bsdf_mostly_diffuse(const gb_bsdf *b)
 }
 
 /* Weight of a sample direction with cosine mu (against the voxel's normal) in the irradiance
- * vector of a voxel whose representative BSDF is b: the diffuse coupling g(μ) of a mostly
- * diffuse material (gb_bsdf_eval_upper), 1 for Lambert. */
-GB_FN float gb_irradiance_weight(const gb_bsdf *b, int mostly_diffuse, float mu)
+ * vector of a mostly diffuse voxel whose representative BSDF is b: the diffuse coupling g(μ)
+ * (gb_bsdf_eval_upper); a Lambertian voxel's samples weigh 1. */
+GB_FN float gb_irradiance_weight(const gb_bsdf *b, float mu)
 {
-    return mostly_diffuse ? gb_bsdf_diffuse_g(b, gb_clampf(mu, 0.0f, 1.0f)) : 1.0f;
+    return gb_bsdf_diffuse_g(b, gb_clampf(mu, 0.0f, 1.0f));
 }
 
 /* Samples of the glossy lobe in a split gather: a quarter of --gather's M (at least 1), as

@@ -326,8 +326,8 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         in = gb_vec3_scale(in, p_iqb[q]);
 #ifndef GB_LAMBERT_ONLY
         if (split) {
-            ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wl)));
-            in = gb_vec3_scale(in, gb_irradiance_weight(&fb, 1, gb_vec3_dot(nv, wb)));
+            ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
+            in = gb_vec3_scale(in, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
         }
 #endif
         gr = gb_vec3_add(gr, gb_vec3_add(gb_vec3_scale(wl, ll.x), gb_vec3_scale(wb, in.x)));

@@ -53,9 +53,8 @@ gb_status gb_cl_buffer_create(gb_cl_context *ctx, cl_mem_flags flags, size_t siz
         return gb_errorf(GB_DEVICE_OOM, "device buffer of %zu bytes exceeds the largest allocation of %s (%llu bytes)",
                          size, ctx->info.name, (unsigned long long)ctx->info.max_alloc_bytes);
     void *huge = NULL;
-    const char *hp = getenv("GBGI_HUGE_PAGES");
     int want_huge = (flags & GB_CL_MEM_HUGE) != 0 && !(flags & (CL_MEM_USE_HOST_PTR | CL_MEM_ALLOC_HOST_PTR)) &&
-                    (ctx->info.type & CL_DEVICE_TYPE_CPU) && size >= HUGE_MIN_BYTES && !(hp && strcmp(hp, "0") == 0);
+                    ctx->huge_pages && size >= HUGE_MIN_BYTES;
     flags &= ~GB_CL_MEM_HUGE;
     if (want_huge) {
         if (!huge_alloc(size, &huge))

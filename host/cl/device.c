@@ -260,6 +260,8 @@ gb_status gb_cl_context_create(const char *spec, gb_cl_context **out)
     GB_CL_TRY_PAR(ctx->queue = clCreateCommandQueue(ctx->context, ctx->device, CL_QUEUE_PROFILING_ENABLE, &err),
                   err, st, fail_context);
     gb_cl_profile_init(ctx);
+    const char *hp = getenv("GBGI_HUGE_PAGES");
+    ctx->huge_pages = (ctx->info.type & CL_DEVICE_TYPE_CPU) && !(hp && strcmp(hp, "0") == 0);
     *out = ctx;
     return GB_OK;
 fail_context:

@@ -39,6 +39,7 @@ typedef struct gb_cl_context {
     size_t bytes_current; /* device bytes held through gb_cl_buffer_create() */
     size_t bytes_peak;    /* largest bytes_current seen (peak_device_bytes of a render) */
     gb_cl_profile *profile; /* per-kernel device times with GBGI_PROFILE, else NULL */
+    int huge_pages;         /* GB_CL_MEM_HUGE buffers in huge pages: a CPU device, not GBGI_HUGE_PAGES=0 */
 } gb_cl_context;
 
 /* Returns a short name for a device type: "gpu", "cpu", "accelerator" or "other". */

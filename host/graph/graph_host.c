@@ -385,7 +385,7 @@ uint32_t gb_graph_transfer_host(gb_graph *gr, uint32_t max_slices)
 /* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
  * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
  * g(n_v·ω) (gb_gbgi_irradiance in gbgi.cl). */
-static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, int exact)
+static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr)
 {
     float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
     if (!g)
@@ -394,7 +394,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         uint32_t a = gr->vox_rec_off[v], z = gr->vox_rec_off[v + 1];
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
         gb_vec3 nv = ld3(gr->vox_n, v);
-        int split = !exact && gb_bsdf_mostly_diffuse(&fb);
+        int split = gb_bsdf_mostly_diffuse(&fb);
         float acc[9] = {0};
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
@@ -459,7 +459,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                               uint64_t seed, uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums)
 {
     uint64_t nonfinite = 0;
-    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, exact);
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr);
     uint32_t *qv = qrec && qrec->count ? query_voxels(qrec, gr, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
@@ -481,9 +481,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
             const gb_bsdf *fx = &smp->bsdf[j];
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
                 const float *gv = &g[10 * (size_t)v];
-                gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
-                                  gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
-                                  gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
+                gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
             } else {
                 gb_frame f = gb_frame_from_normal(nx);
@@ -498,11 +496,8 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                 if (!exact && g[10 * (size_t)v + 9] != 0.0f) {
                     /* Split gather of a mostly diffuse voxel (as gb_gbgi_gather). */
                     const float *gv = &g[10 * (size_t)v];
-                    float kd = (fwo.ok && fwo.gmean > 0.0f) ? fwo.kd_o / fwo.gmean * GB_INV_PI : 0.0f;
-                    gb_vec3 e = gb_v3(gb_fmaxf(nx.x * gv[0] + nx.y * gv[1] + nx.z * gv[2], 0.0f),
-                                      gb_fmaxf(nx.x * gv[3] + nx.y * gv[4] + nx.z * gv[5], 0.0f),
-                                      gb_fmaxf(nx.x * gv[6] + nx.y * gv[7] + nx.z * gv[8], 0.0f));
-                    cd = gb_vec3_mul(e, gb_vec3_scale(fx->base_color, kd));
+                    gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
+                    cd = gb_vec3_mul(e, gb_vec3_scale(fx->base_color, gb_split_diffuse_kd(&fwo)));
                     diffuse = 0;
                     m = gb_split_gather_m(m);
                 }

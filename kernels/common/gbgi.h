@@ -94,6 +94,21 @@ GB_FN float gb_irradiance_weight(const gb_bsdf *b, float mu)
     return gb_bsdf_diffuse_g(b, gb_clampf(mu, 0.0f, 1.0f));
 }
 
+/* The linear gather of an irradiance vector (G_r, G_g, G_b) at normal n: max(0, n·G_c) per
+ * channel; times ρ/π for Lambert, times gb_split_diffuse_kd for a split gather. */
+GB_FN gb_vec3 gb_irradiance_at(gb_vec3 n, gb_vec3 gr, gb_vec3 gg, gb_vec3 gbl)
+{
+    return gb_v3(gb_fmaxf(gb_vec3_dot(n, gr), 0.0f), gb_fmaxf(gb_vec3_dot(n, gg), 0.0f),
+                 gb_fmaxf(gb_vec3_dot(n, gbl), 0.0f));
+}
+
+/* The ω_o half of the diffuse lobe in a split gather: w_opaque·g(μo)/G/π, to multiply the base
+ * colour and the irradiance (0 when ω_o is in the tangent plane or the lobe is empty). */
+GB_FN float gb_split_diffuse_kd(const gb_bsdf_wo *c)
+{
+    return (c->ok && c->gmean > 0.0f) ? c->kd_o / c->gmean * GB_INV_PI : 0.0f;
+}
+
 /* Samples of the glossy lobe in a split gather: a quarter of --gather's M (at least 1), as
  * that lobe carries under GB_BINS_GLOSSY_SHARE of the light. */
 GB_FN gb_u32 gb_split_gather_m(gb_u32 m) { return m >= 8u ? m / 4u : (m > 1u ? 2u : 1u); }

@@ -391,10 +391,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_vec3 tc = ld3(chain, j);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */
-        float4 g0 = g[3 * v], g1 = g[3 * v + 1], g2 = g[3 * v + 2];
-        gb_vec3 e = gb_v3(gb_fmaxf(nx.x * g0.x + nx.y * g0.y + nx.z * g0.z, 0.0f),
-                          gb_fmaxf(nx.x * g1.x + nx.y * g1.y + nx.z * g1.z, 0.0f),
-                          gb_fmaxf(nx.x * g2.x + nx.y * g2.y + nx.z * g2.z, 0.0f));
+        gb_vec3 e = gb_irradiance_at(nx, ld4(g, 3 * v), ld4(g, 3 * v + 1), ld4(g, 3 * v + 2));
         gb_vec3 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx.base_color, GB_INV_PI)), tc);
         out[j] = (float4)(c.x, c.y, c.z, 0.0f);
         return;
@@ -407,16 +404,11 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_vec3 cd = gb_v3s(0.0f);
     int diffuse = 1;
 #ifndef GB_LAMBERT_ONLY
-    float4 g0 = g[3 * v];
-    if (g0.w != 0.0f && !(fx.flags & GB_BSDF_LAMBERT)) {
+    if (g[3 * v].w != 0.0f && !(fx.flags & GB_BSDF_LAMBERT)) {
         /* Split gather of a mostly diffuse voxel: the diffuse lobe, base/π · w·g(μo)/G ·
          * max(0, n_x · G') over all N samples, then the glossy lobe alone over a few. */
-        float4 g1 = g[3 * v + 1], g2 = g[3 * v + 2];
-        float kd = (fwo.ok && fwo.gmean > 0.0f) ? fwo.kd_o / fwo.gmean * GB_INV_PI : 0.0f;
-        gb_vec3 e = gb_v3(gb_fmaxf(nx.x * g0.x + nx.y * g0.y + nx.z * g0.z, 0.0f),
-                          gb_fmaxf(nx.x * g1.x + nx.y * g1.y + nx.z * g1.z, 0.0f),
-                          gb_fmaxf(nx.x * g2.x + nx.y * g2.y + nx.z * g2.z, 0.0f));
-        cd = gb_vec3_mul(e, gb_vec3_scale(fx.base_color, kd));
+        gb_vec3 e = gb_irradiance_at(nx, ld4(g, 3 * v), ld4(g, 3 * v + 1), ld4(g, 3 * v + 2));
+        cd = gb_vec3_mul(e, gb_vec3_scale(fx.base_color, gb_split_diffuse_kd(&fwo)));
         diffuse = 0;
         m = gb_split_gather_m(m);
     }

@@ -111,18 +111,24 @@ static void test_converge_reference_json_csv(void **state)
     free(t);
 }
 
+/* A 4-spp reference in two parts against pt at 64 and 128 spp must be refused. The scene is the
+ * large dim light: its noise is well behaved, so two parts estimate it (~0.06 in relMSE, pt's
+ * error against it ~0.08: refused by a factor 3 or more over eight part seeds). A scene with rare
+ * bright events (a small light seen from the camera, caustic paths) is no good here: two 2-spp
+ * parts that both miss an event estimate zero noise for it, and pt's error against such a
+ * reference is then ~10× the estimate, so the benchmark rightly cannot tell. */
 static void test_converge_refuses_noisy_reference(void **state)
 {
     (void)state;
     char args[2048];
     snprintf(args, sizeof args,
-             "%s/scenes/suite/bleeding.gltf --width 12 --height 12 --quiet --make-reference noisy.exr --ref-spp 2 "
-             "--ref-parts 2",
+             "%s/scenes/suite/large_dim_light.gltf --width 16 --height 16 --quiet --make-reference noisy.exr "
+             "--ref-spp 4 --ref-parts 2",
              source_dir());
     assert_int_equal(run(args, NULL), 0);
     snprintf(args, sizeof args,
-             "%s/scenes/suite/bleeding.gltf --width 12 --height 12 --quiet --reference noisy.exr --budgets 4,8 "
-             "--seeds 1 --graph-host --json n.json",
+             "%s/scenes/suite/large_dim_light.gltf --width 16 --height 16 --quiet --reference noisy.exr "
+             "--budgets 64,128 --seeds 1 --graph-host --json n.json",
              source_dir());
     assert_int_equal(run(args, "n.txt"), 1);
     char *n = slurp("n.txt");

@@ -208,7 +208,7 @@ static int gb_chi2_run(const char *name, gb_chi2_sample_fn sample, gb_chi2_pdf_f
 #include <cmocka.h>
 
 /* Number of chi² tests in this binary, for the Šidák correction. */
-#define NUM_CHI2 11
+#define NUM_CHI2 12
 
 #ifdef GB_TEST_SANITIZE
 #define CHI2_SAMPLES 250000 /* ASan+UBSan is ~3x slower: a weaker but still valid test */
@@ -521,6 +521,51 @@ static void test_sampling_triangle_uniform(void **state)
     }
 }
 
+/* The pixel jitter (gb_pixel_jitter): for several pixels and seeds, every aligned block of 2^m
+ * samples (m = 2, 4, 6, 8) puts exactly one point into each elementary interval 2^-a × 2^-(m-a)
+ * of the pixel (the (0, m, 2)-net property that makes it stratified); and across pixels a
+ * sample is uniform over the pixel (chi² on a 16×16 grid; one index is enough: with a pixel's
+ * scramble fixed, the grid cells of any other index are a permutation of these). */
+static void test_sampling_pixel_jitter(void **state)
+{
+    (void)state;
+    static unsigned char cell[256];
+    for (gb_u32 pixel = 0; pixel < 40; pixel++)
+        for (int m = 2; m <= 8; m += 2) {
+            gb_u32 n = 1u << m;
+            for (gb_u32 block = 0; block < 3; block++)
+                for (int a = 0; a <= m; a++) {
+                    memset(cell, 0, sizeof cell);
+                    for (gb_u32 i = 0; i < n; i++) {
+                        float x, y;
+                        gb_pixel_jitter(7 + pixel % 3, pixel, block * n + i, &x, &y);
+                        assert_true(x >= 0.0f && x < 1.0f && y >= 0.0f && y < 1.0f);
+                        int c = (int)(x * (float)(1 << a)) * (1 << (m - a)) + (int)(y * (float)(1 << (m - a)));
+                        cell[c]++;
+                    }
+                    for (gb_u32 c = 0; c < n; c++)
+                        if (cell[c] != 1)
+                            fail_msg("pixel %u, block %u of 2^%d samples, intervals 2^-%d x 2^-%d: cell %u holds %d",
+                                     pixel, block, m, a, m - a, c, cell[c]);
+                }
+        }
+    enum { G = 16, N = 256000 };
+    static double obs[G * G];
+    memset(obs, 0, sizeof obs);
+    for (gb_u32 p = 0; p < N; p++) {
+        float x, y;
+        gb_pixel_jitter(3, p, 5, &x, &y);
+        obs[(int)(x * G) * G + (int)(y * G)] += 1.0;
+    }
+    double chsq = 0.0, e = (double)N / (G * G);
+    for (int c = 0; c < G * G; c++)
+        chsq += (obs[c] - e) * (obs[c] - e) / e;
+    double p = 1.0 - chi2_gammp((G * G - 1) / 2.0, chsq / 2.0);
+    double alpha = 1.0 - pow(1.0 - GB_CHI2_SIGNIFICANCE, 1.0 / NUM_CHI2);
+    printf("pixel jitter over %d pixels: chi2 %.1f dof %d p %.4f\n", N, chsq, G * G - 1, p);
+    assert_true(p > alpha);
+}
+
 /* Cosine hemisphere never returns z < 0 and its pdf integrates to 1 on the hemisphere; the
  * other samplers return unit vectors (float rounding: 1e-6). */
 static void test_sampling_unit_vectors(void **state)
@@ -549,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_sampling_mis),
         cmocka_unit_test(test_sampling_octahedral),
         cmocka_unit_test(test_sampling_triangle_uniform),
+        cmocka_unit_test(test_sampling_pixel_jitter),
         cmocka_unit_test(test_sampling_unit_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -114,9 +114,10 @@ void gb_graph_free(gb_graph *g);
  * (p·spp + s)·aa + k, k = 0 being the path's own. When rec is not NULL it also gets all records
  * concatenated in that order, and qrec the camera-only ones (the host reference's input; the
  * device uploads the rows as they are). rows, rec, qrec and smp keep their memory from round to
- * round (free them with gb_records_free and gb_samples_free at the end). */
+ * round (free them with gb_records_free and gb_samples_free at the end). s_base is the number
+ * of samples per pixel of the earlier rounds (the pixel jitter's sequence index runs on). */
 gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, uint64_t seed,
-                        uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
+                        uint32_t s_base, uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
                         double *sums, uint64_t *rays, uint64_t *nonfinite);
 
 /* Host reference of the graph stages: build, transfer, gather. */

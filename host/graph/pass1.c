@@ -298,7 +298,7 @@ static gb_status append_records(gb_records *dst, const gb_records *src)
 }
 
 gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, uint64_t seed,
-                        uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
+                        uint32_t s_base, uint32_t spp, gb_records *rows, gb_records *rec, gb_records *qrec, gb_samples *smp,
                         double *sums, uint64_t *rays, uint64_t *nonfinite)
 {
     const gb_scene *sc = tr->scene;
@@ -364,7 +364,10 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
                         if (i < n) {
                             rng[i] = k == 0 ? gb_rng_init(seed, (uint32_t)(y * W + x0 + i), s)
                                             : gb_rng_init(qseed, (uint32_t)(y * W + x0 + i), s * aa + k);
-                            float jx = gb_rng_float(&rng[i]), jy = gb_rng_float(&rng[i]);
+                            /* The render's sample index: the pixel's jitter sequence runs on
+                             * across rounds, so all its samples so far stay stratified. */
+                            float jx, jy;
+                            gb_pixel_jitter(o->seed, (uint32_t)(y * W + x0 + i), (s_base + s) * aa + k, &jx, &jy);
                             dir[i] = gb_view_ray_dir(&view, (float)(x0 + i) + jx, (float)y + jy);
                         }
                     }

@@ -213,7 +213,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         for (size_t i = 0; i < npx * 3; i++)
             sums[i] = 0.0;
         grid_init(&grid, tr, o, voxel_px, seed_r);
-        st = gb_gbgi_pass1(tr, o, g, seed_r, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
+        st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
                            &rs->nonfinite);
         ta = gb_time_now();
         gs->stage[GB_STAGE_PASS1] += ta - tr0;

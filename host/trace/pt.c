@@ -16,9 +16,10 @@
 #include "trace/lights.h"
 #include "trace/shade.h"
 
-/* Random dimensions of one sample: 2 for the pixel jitter, then per bounce 3 for the light
- * sample, 3 for the BSDF sample and 1 for Russian roulette. The counter-based generator makes
- * every number a function of (seed, pixel, sample, dimension). */
+/* Random dimensions of one sample: the pixel jitter from the pixel's scrambled Sobol sequence
+ * (gb_pixel_jitter), then per bounce 3 for the light sample, 3 for the BSDF sample and 1 for
+ * Russian roulette from the counter-based generator. Every number is a function of (seed,
+ * pixel, sample, dimension). */
 
 static float power_heuristic(float a, float b)
 {
@@ -114,7 +115,8 @@ gb_vec3 gb_pt_sample(const gb_tracer *tr, const gb_render_opts *opts, const void
 {
     const gb_view *v = view;
     gb_rng rng = gb_rng_init(opts->seed, (uint32_t)(py * v->width + px), s);
-    float jx = gb_rng_float(&rng), jy = gb_rng_float(&rng);
+    float jx, jy;
+    gb_pixel_jitter(opts->seed, (uint32_t)(py * v->width + px), s, &jx, &jy);
     gb_vec3 dir = gb_view_ray_dir(v, (float)px + jx, (float)py + jy);
     (*rays)++;
     gb_ray_hit h = gb_tracer_intersect(tr, v->origin, dir, INFINITY);
@@ -140,7 +142,8 @@ static void render_row(const gb_tracer *tr, const gb_render_opts *o, const gb_vi
                 dir[i] = v->forward;
                 if (i < n) {
                     rng[i] = gb_rng_init(o->seed, (uint32_t)(y * v->width + x0 + i), s);
-                    float jx = gb_rng_float(&rng[i]), jy = gb_rng_float(&rng[i]);
+                    float jx, jy;
+                    gb_pixel_jitter(o->seed, (uint32_t)(y * v->width + x0 + i), s, &jx, &jy);
                     dir[i] = gb_view_ray_dir(v, (float)(x0 + i) + jx, (float)y + jy);
                 }
             }

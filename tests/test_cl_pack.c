@@ -1,13 +1,16 @@
 /* SPDX-License-Identifier: MIT */
 /* Voxel and edge key packing (kernels/common/pack.h, DESIGN §4) and the slot hash, on the host. */
+#include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include "common/gbgi.h"
 #include "common/hash.h"
 #include "common/pack.h"
+#include "common/rng.h"
 
 static void test_voxel_key_round_trips_at_limits(void **state)
 {
@@ -88,6 +91,55 @@ static void test_hash_slot_spreads_neighbouring_voxels(void **state)
     assert_true(empty > 0.55 && empty < 0.67);
 }
 
+/* The tent filter's corners (gb_gbgi_tent_corners): for random points of a jittered grid, the 8
+ * keys are the 2×2×2 cells around the point at its own level, normal bucket and material, the
+ * point's own voxel is one of them, the weights are in [0, 1] and sum to 1, and they reproduce
+ * a linear function of the cell centres at the point exactly (the box filter is off by up to
+ * half a cell's slope there). */
+static void test_tent_corners_interpolate_linear_fields(void **state)
+{
+    (void)state;
+    gb_gbgi_params p = {0};
+    p.h0 = 1.0f / 1048576.0f;
+    p.level_scale = 0.004f;
+    p.cam[0] = 0.1f;
+    p.cam[1] = -0.2f;
+    p.cam[2] = 0.3f;
+    gb_rng rng = gb_rng_init(77, 0, 0);
+    for (int k = 0; k < 3; k++)
+        p.jitter[k] = gb_rng_float(&rng);
+    gb_vec3 n = gb_v3(0.0f, 0.0f, 1.0f);
+    for (int t = 0; t < 20000; t++) {
+        gb_vec3 pos = gb_v3(4.0f * gb_rng_float(&rng) - 2.0f, 4.0f * gb_rng_float(&rng) - 2.0f,
+                            4.0f * gb_rng_float(&rng) - 2.0f);
+        gb_u64 keys[8];
+        float w[8];
+        assert_true(gb_gbgi_tent_corners(&p, pos, n, 5, keys, w));
+        gb_u32 level = 0;
+        float c[3] = {0.0f, 0.0f, 0.0f};
+        assert_true(gb_gbgi_voxel_cell(&p, pos, &level, &c[0], &c[1], &c[2]));
+        gb_u64 own = gb_gbgi_voxel_key(&p, pos, n, 5);
+        int found = 0;
+        double wsum = 0.0, f = 0.0;
+        for (int k = 0; k < 8; k++) {
+            assert_true(w[k] >= 0.0f && w[k] <= 1.0f);
+            assert_int_equal(gb_voxel_key_level(keys[k]), level);
+            assert_int_equal(gb_voxel_key_material(keys[k]), 5);
+            assert_int_equal(gb_voxel_key_bucket(keys[k]), gb_normal_bucket(n));
+            found += keys[k] == own;
+            wsum += w[k];
+            /* f(cell centre) = 0.3·x − 1.7·y + 2.2·z + 1 */
+            f += w[k] * (0.3 * (gb_voxel_key_ix(keys[k]) + 0.5) - 1.7 * (gb_voxel_key_iy(keys[k]) + 0.5) +
+                         2.2 * (gb_voxel_key_iz(keys[k]) + 0.5) + 1.0);
+        }
+        assert_int_equal(found, 1);
+        assert_true(fabs(wsum - 1.0) < 1e-5);
+        double exact = 0.3 * c[0] - 1.7 * c[1] + 2.2 * c[2] + 1.0;
+        if (fabs(f - exact) > 1e-3 * (1.0 + fabs(exact)))
+            fail_msg("point %d: tent %.6f, linear field %.6f", t, f, exact);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -96,6 +148,7 @@ int main(void)
         cmocka_unit_test(test_voxel_keys_differ_in_every_field),
         cmocka_unit_test(test_edge_key_packs_ids),
         cmocka_unit_test(test_hash_slot_spreads_neighbouring_voxels),
+        cmocka_unit_test(test_tent_corners_interpolate_linear_fields),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -62,6 +62,7 @@ static void test_cli_help_version_and_usage_errors(void **state)
     assert_non_null(strstr(e, "--rr-depth must be"));
     free(e);
     assert_int_equal(run("render -o a.exr --mode gbgi --near-specular 2", NULL), 2);
+    assert_int_equal(run("render -o a.exr --mode gbgi --voxel-filter gauss", NULL), 2);
     assert_false(exists("a.exr"));
 }
 

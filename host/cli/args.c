@@ -95,6 +95,10 @@ int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opt
         g->host_only = 1;
     } else if (!strcmp(name, "exact-gather")) {
         g->exact_gather = 1;
+    } else if (!strcmp(name, "voxel-filter")) {
+        if (strcmp(value, "box") && strcmp(value, "tent"))
+            goto bad_filter;
+        g->box_filter = !strcmp(value, "box");
     } else {
         return 0;
     }
@@ -113,6 +117,9 @@ bad_rr:
     return -1;
 bad_aa:
     snprintf(msg, msg_size, "--aa must be an integer in [1, 64], not '%s'", value);
+    return -1;
+bad_filter:
+    snprintf(msg, msg_size, "--voxel-filter must be box or tent, not '%s'", value);
     return -1;
 bad_round:
     snprintf(msg, msg_size, "--round-spp must be an integer in [1, 65536], not '%s'", value);

@@ -52,6 +52,8 @@ static const char usage_text[] =
     "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE)\n"
     "      --graph-host       run the graph stages with the host reference instead of OpenCL\n"
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
+    "      --voxel-filter F   irradiance at a pixel sample: tent (trilinear over the 8 voxels around it,\n"
+    "                         default) or box (its own voxel's)\n"
     "With no SCENE the built-in Cornell box is rendered.\n";
 
 typedef struct render_args {
@@ -74,7 +76,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR, O_FILTER };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -87,7 +89,8 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"round-spp", required_argument, 0, O_ROUND_SPP}, {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"near-specular", required_argument, 0, O_NEAR}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"near-specular", required_argument, 0, O_NEAR},
+        {"voxel-filter", required_argument, 0, O_FILTER}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
     a->spp = -1;
@@ -158,6 +161,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_RR_DEPTH:
         case O_AA:
         case O_NEAR:
+        case O_FILTER:
         case O_GRAPH_HOST:
         case O_EXACT_GATHER: {
             char msg[192];

@@ -25,6 +25,7 @@ typedef struct gb_gbgi_opts {
     const char *device;   /* OpenCL device spec, or NULL for the default */
     int host_only;        /* run the graph stages with the host reference instead of OpenCL */
     int exact_gather;     /* Lambertian pixels gather sample by sample too (no irradiance vector) */
+    int box_filter;       /* irradiance vectors of the sample's voxel alone (--voxel-filter box) */
 } gb_gbgi_opts;
 
 void gb_gbgi_opts_default(gb_gbgi_opts *g);

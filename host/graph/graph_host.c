@@ -421,37 +421,81 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
     return g;
 }
 
-/* Voxel of each camera-only record (GB_ID_NONE when no record made it): its key looked up among
- * the voxels' keys with a table of its own. Returns NULL when out of memory. */
-static uint32_t *query_voxels(const gb_records *qrec, const gb_graph *gr, gb_gbgi_params grid)
+/* The voxels' keys in an open-addressing table of their ids, for lookups by key. */
+typedef struct vox_index {
+    uint32_t *slot, mask;
+    const uint64_t *keys;
+} vox_index;
+
+static int vox_index_build(vox_index *x, const gb_graph *gr)
 {
-    uint32_t nq = qrec->count, nv = gr->num_voxels, cap = 16;
-    while (cap < 2 * (uint64_t)nv + 16)
+    uint32_t cap = 16;
+    while (cap < 2 * (uint64_t)gr->num_voxels + 16)
         cap *= 2;
-    uint32_t *qv = gb_malloc_array(nq ? nq : 1, sizeof(uint32_t)), *slot = gb_malloc_array(cap, sizeof(uint32_t));
-    if (!qv || !slot) {
-        gb_free(qv);
-        gb_free(slot);
-        return NULL;
-    }
+    x->slot = gb_malloc_array(cap, sizeof(uint32_t));
+    x->mask = cap - 1;
+    x->keys = gr->vox_key;
+    if (!x->slot)
+        return 0;
     for (uint32_t i = 0; i < cap; i++)
-        slot[i] = GB_ID_NONE;
-    for (uint32_t v = 0; v < nv; v++) {
-        uint32_t t = hash_slot(gr->vox_key[v], cap - 1);
-        while (slot[t] != GB_ID_NONE)
-            t = (t + 1) & (cap - 1);
-        slot[t] = v;
+        x->slot[i] = GB_ID_NONE;
+    for (uint32_t v = 0; v < gr->num_voxels; v++) {
+        uint32_t t = hash_slot(gr->vox_key[v], x->mask);
+        while (x->slot[t] != GB_ID_NONE)
+            t = (t + 1) & x->mask;
+        x->slot[t] = v;
     }
-    for (uint32_t q = 0; q < nq; q++) {
-        uint64_t k = gb_gbgi_voxel_key(&grid, gb_v3(qrec->pos[3 * q], qrec->pos[3 * q + 1], qrec->pos[3 * q + 2]),
-                                       gb_oct_decode(qrec->n_oct[q]), qrec->mat[q] & GB_REC_MAT_MASK);
-        uint32_t t = hash_slot(k, cap - 1);
-        while (slot[t] != GB_ID_NONE && gr->vox_key[slot[t]] != k)
-            t = (t + 1) & (cap - 1);
-        qv[q] = k == GB_KEY_EMPTY ? GB_ID_NONE : slot[t];
-    }
-    gb_free(slot);
+    return 1;
+}
+
+static uint32_t vox_find(const vox_index *x, uint64_t k)
+{
+    if (k == GB_KEY_EMPTY)
+        return GB_ID_NONE;
+    uint32_t t = hash_slot(k, x->mask);
+    while (x->slot[t] != GB_ID_NONE && x->keys[x->slot[t]] != k)
+        t = (t + 1) & x->mask;
+    return x->slot[t];
+}
+
+/* Voxel of each camera-only record (GB_ID_NONE when no record made it): its key looked up among
+ * the voxels' keys. Returns NULL when out of memory. */
+static uint32_t *query_voxels(const gb_records *qrec, const vox_index *x, gb_gbgi_params grid)
+{
+    uint32_t nq = qrec->count;
+    uint32_t *qv = gb_malloc_array(nq ? nq : 1, sizeof(uint32_t));
+    if (!qv)
+        return NULL;
+    for (uint32_t q = 0; q < nq; q++)
+        qv[q] = vox_find(x, gb_gbgi_voxel_key(&grid, ld3(qrec->pos, q), gb_oct_decode(qrec->n_oct[q]),
+                                              qrec->mat[q] & GB_REC_MAT_MASK));
     return qv;
+}
+
+/* Irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners; as gb_gbgi_gather):
+ * the voxels that exist and share v's split flag, weights renormalised. Box filter: v's own. */
+static void irradiance_at_pos(const vox_index *x, const float *g, const gb_gbgi_params *grid, gb_vec3 pos,
+                              gb_vec3 n, uint32_t mat, uint32_t v, float out[9])
+{
+    const float *gv = &g[10 * (size_t)v];
+    gb_u64 keys[8];
+    float w[8];
+    for (int k = 0; k < 9; k++)
+        out[k] = gv[k];
+    if ((grid->flags & GB_GBGI_BOX_FILTER) || !x->slot || !gb_gbgi_tent_corners(grid, pos, n, mat, keys, w))
+        return;
+    float acc[9] = {0}, wsum = 0.0f;
+    for (int c = 0; c < 8; c++) {
+        uint32_t u = vox_find(x, keys[c]);
+        if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != gv[9])
+            continue;
+        for (int k = 0; k < 9; k++)
+            acc[k] += w[c] * g[10 * (size_t)u + k];
+        wsum += w[c];
+    }
+    if (wsum > 0.0f)
+        for (int k = 0; k < 9; k++)
+            out[k] = acc[k] / wsum;
 }
 
 uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const gb_records *qrec,
@@ -460,7 +504,9 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
 {
     uint64_t nonfinite = 0;
     float *g = exact ? NULL : irradiance_vectors(sc, rec, gr);
-    uint32_t *qv = qrec && qrec->count ? query_voxels(qrec, gr, grid) : NULL;
+    vox_index vx;
+    int have_index = vox_index_build(&vx, gr);
+    uint32_t *qv = have_index && qrec && qrec->count ? query_voxels(qrec, &vx, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
     gb_vec3 path_c = gb_v3s(0.0f); /* the gathered colour of the last path sample */
@@ -479,8 +525,12 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
         } else {
             gb_vec3 nx = gb_oct_decode(query ? qrec->n_oct[q] : rec->n_oct[r]);
             const gb_bsdf *fx = &smp->bsdf[j];
+            gb_vec3 xpos = query ? ld3(qrec->pos, q) : ld3(rec->pos, r);
+            uint32_t xmat = (query ? qrec->mat[q] : rec->mat[r]) & GB_REC_MAT_MASK;
+            float gv[9];
+            if (!exact)
+                irradiance_at_pos(&vx, g, &grid, xpos, nx, xmat, v, gv);
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
-                const float *gv = &g[10 * (size_t)v];
                 gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
             } else {
@@ -495,7 +545,6 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                 int diffuse = 1;
                 if (!exact && g[10 * (size_t)v + 9] != 0.0f) {
                     /* Split gather of a mostly diffuse voxel (as gb_gbgi_gather). */
-                    const float *gv = &g[10 * (size_t)v];
                     gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                     cd = gb_vec3_mul(e, gb_vec3_scale(fx->base_color, gb_split_diffuse_kd(&fwo)));
                     diffuse = 0;
@@ -534,6 +583,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
         sums[3 * (size_t)pixel + 2] += c.z;
     }
     gb_free(qv);
+    gb_free(vx.slot);
     gb_free(g);
     return nonfinite;
 }

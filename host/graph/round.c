@@ -213,6 +213,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         for (size_t i = 0; i < npx * 3; i++)
             sums[i] = 0.0;
         grid_init(&grid, tr, o, voxel_px, seed_r);
+        grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u);
         st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
                            &rs->nonfinite);
         ta = gb_time_now();
@@ -228,7 +229,6 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             grid.gather_m = g->gather;
             grid.seed_lo = (uint32_t)seed_r;
             grid.seed_hi = (uint32_t)(seed_r >> 32);
-            grid.flags = g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u;
             gb_gbgi_round_stats drs;
             st = gb_gbgi_device_round(dev, rows, rows + o->height, (uint32_t)o->height, &smp, grid, max_slices, sums,
                                       &drs);

@@ -197,17 +197,17 @@ typedef struct gb_gbgi_params {
 
 /* gb_gbgi_params.flags */
 #define GB_GBGI_EXACT_GATHER 1u /* Lambertian pixels too gather sample by sample (no irradiance vector) */
+#define GB_GBGI_BOX_FILTER 2u   /* irradiance vectors from the sample's own voxel only (no tent filter) */
 
-/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. Written with products only
- * (no sqrt or log, whose OpenCL precision is ulp-bounded; one division, of the round constant
- * h0) and with contraction off, so that host and device compute the very same keys. p by
- * pointer: no copy of the 96-byte struct per record where the compiler keeps it a call. */
-GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
+/* The voxel grid coordinates of pos: its level and continuous cell coordinates c (the cell is
+ * floor(c), its centre floor(c) + 0.5). Returns 0 when pos has no voxel (not finite, too far). */
+GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 *level_out, float *cx, float *cy,
+                             float *cz)
 {
     float dx = pos.x - p->cam[0], dy = pos.y - p->cam[1], dz = pos.z - p->cam[2];
     float d2 = dx * dx + dy * dy + dz * dz;
     if (!(d2 < 1e30f))
-        return GB_KEY_EMPTY;
+        return 0;
     /* Cell size: about level_scale·dist, but at least dist/8192 so that camera-relative cell
      * indices stay inside the key's 2^14. Level = the first whose cell·√2 reaches the target. */
     float s = gb_fmaxf(p->level_scale, 1.0f / 8192.0f);
@@ -229,10 +229,50 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
     jx -= gb_floorf(jx);
     jy -= gb_floorf(jy);
     jz -= gb_floorf(jz);
-    float fx = gb_floorf(dx * inv_h + jx), fy = gb_floorf(dy * inv_h + jy), fz = gb_floorf(dz * inv_h + jz);
-    if (!(gb_fabsf(fx) < 1e9f && gb_fabsf(fy) < 1e9f && gb_fabsf(fz) < 1e9f))
+    *cx = dx * inv_h + jx;
+    *cy = dy * inv_h + jy;
+    *cz = dz * inv_h + jz;
+    *level_out = level;
+    return gb_fabsf(*cx) < 1e9f && gb_fabsf(*cy) < 1e9f && gb_fabsf(*cz) < 1e9f;
+}
+
+/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. Written with products only
+ * (no sqrt or log, whose OpenCL precision is ulp-bounded; one division, of the round constant
+ * h0) and with contraction off, so that host and device compute the very same keys. p by
+ * pointer: no copy of the 96-byte struct per record where the compiler keeps it a call. */
+GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
+{
+    gb_u32 level;
+    float cx, cy, cz;
+    if (!gb_gbgi_voxel_cell(p, pos, &level, &cx, &cy, &cz))
         return GB_KEY_EMPTY;
-    return gb_voxel_key_pack((gb_i32)fx, (gb_i32)fy, (gb_i32)fz, level, gb_normal_bucket(n), material);
+    return gb_voxel_key_pack((gb_i32)gb_floorf(cx), (gb_i32)gb_floorf(cy), (gb_i32)gb_floorf(cz), level,
+                             gb_normal_bucket(n), material);
+}
+
+/* The tent (trilinear) filter of the irradiance vectors at pos: the 8 voxels of the same level,
+ * normal bucket and material whose centres surround pos, keys[k] (GB_KEY_EMPTY when out of
+ * range) and weights w[k] (summing to 1). Where the voxel field is linear in space this removes
+ * the box filter's O(cell) offset between a pixel's position and its voxel's centre; it averages
+ * 8 voxels' samples instead of one. The caller skips the voxels that do not exist (or whose
+ * irradiance vectors mean something else: split flag) and renormalises. Returns 0 when pos has
+ * no voxel. The sample's own voxel is always one of the 8. */
+GB_FN int gb_gbgi_tent_corners(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material, gb_u64 *keys,
+                               float *w)
+{
+    gb_u32 level;
+    float cx, cy, cz;
+    if (!gb_gbgi_voxel_cell(p, pos, &level, &cx, &cy, &cz))
+        return 0;
+    float bx = gb_floorf(cx - 0.5f), by = gb_floorf(cy - 0.5f), bz = gb_floorf(cz - 0.5f);
+    float tx = cx - 0.5f - bx, ty = cy - 0.5f - by, tz = cz - 0.5f - bz;
+    gb_u32 bucket = gb_normal_bucket(n);
+    for (int k = 0; k < 8; k++) {
+        int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+        keys[k] = gb_voxel_key_pack((gb_i32)bx + dx, (gb_i32)by + dy, (gb_i32)bz + dz, level, bucket, material);
+        w[k] = (dx ? tx : 1.0f - tx) * (dy ? ty : 1.0f - ty) * (dz ? tz : 1.0f - tz);
+    }
+    return 1;
 }
 
 #endif

@@ -8,6 +8,7 @@
 #pragma OPENCL FP_CONTRACT OFF
 #include "common/bsdf.h"
 #include "common/gbgi.h"
+#include "common/hash.h"
 #include "common/layout.h"
 #include "common/material.h"
 #include "common/pack.h"
@@ -360,6 +361,39 @@ __kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global ui
     seg[j] = v;
 }
 
+/* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)
+ * over the voxels that exist and share v's split flag (g.w), renormalised; v's own under the box
+ * filter. As irradiance_at_pos in graph_host.c. */
+GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *vtable,
+                               const __global uint *vslot_ids, uint vmask, const gb_gbgi_params *p, gb_vec3 pos,
+                               gb_vec3 n, uint mat, uint v, gb_vec3 *g0, gb_vec3 *g1, gb_vec3 *g2)
+{
+    *g0 = ld4(g, 3 * v);
+    *g1 = ld4(g, 3 * v + 1);
+    *g2 = ld4(g, 3 * v + 2);
+    ulong keys[8];
+    float w[8];
+    if ((p->flags & GB_GBGI_BOX_FILTER) || !gb_gbgi_tent_corners(p, pos, n, mat, keys, w))
+        return;
+    float flag = g[3 * v].w, wsum = 0.0f;
+    gb_vec3 a0 = gb_v3s(0.0f), a1 = gb_v3s(0.0f), a2 = gb_v3s(0.0f);
+    for (int c = 0; c < 8; c++) {
+        uint slot = keys[c] == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, keys[c]);
+        uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
+        if (u == GB_ID_NONE || g[3 * u].w != flag)
+            continue;
+        a0 = gb_vec3_add(a0, gb_vec3_scale(ld4(g, 3 * u), w[c]));
+        a1 = gb_vec3_add(a1, gb_vec3_scale(ld4(g, 3 * u + 1), w[c]));
+        a2 = gb_vec3_add(a2, gb_vec3_scale(ld4(g, 3 * u + 2), w[c]));
+        wsum += w[c];
+    }
+    if (wsum > 0.0f) {
+        *g0 = gb_vec3_scale(a0, 1.0f / wsum);
+        *g1 = gb_vec3_scale(a1, 1.0f / wsum);
+        *g2 = gb_vec3_scale(a2, 1.0f / wsum);
+    }
+}
+
 /* DESIGN §6, once per pixel sample j whose first non-specular vertex x is record r in voxel v:
  *   C = T_chain · 1/M Σ_{i ∈ subset(v)} [ f_x(ω_o, ω_L,i)|cos_x|·Ll_i
  *                                        + f_x(ω_o, ω_B,i)|cos_x|/q_B,i·(Eb_i + T_i·L[node_i]) ]
@@ -368,8 +402,10 @@ __kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global ui
  * Work-item t handles sample slist[t]: samples come grouped by voxel, and the voxel's records
  * are contiguous (the p_* arrays, in CSR order), so neighbouring work-items read the same
  * cache lines. A camera-only sample (GB_SAMPLE_QUERY | q) reads its normal, ω_o and voxel from
- * the q_* arrays. Reads: samples, the permuted records, l. Writes: out[j] for every j in slist
- * (the host zeroes out, since samples without a record are not in slist). */
+ * the q_* arrays. Irradiance vectors come through the tent filter over the voxel table (vtable,
+ * vslot_ids; mask vmask) at the sample's position. Reads: samples, the permuted records, l, g.
+ * Writes: out[j] for every j in slist (the host zeroes out, since samples without a record are
+ * not in slist). */
 __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *first, const __global float *chain,
                              const __global gb_bsdf *sbsdf, const __global uint *rec_voxel,
                              const __global uint *vox_off, const __global uint *n_oct, const __global uint *wo_oct,
@@ -377,7 +413,10 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
                              const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                              const __global float *p_iqb, const __global half *p_ebtb,
                              const __global uint *p_node, const __global float4 *l, const __global float4 *g,
-                             __global float4 *out, uint count, gb_gbgi_params p)
+                             const __global float *pos, const __global uint *mat, const __global float *q_pos,
+                             const __global uint *q_mat, const __global ulong *vtable,
+                             const __global uint *vslot_ids, __global float4 *out, uint count, uint vmask,
+                             gb_gbgi_params p)
 {
     uint t = get_global_id(0);
     if (t >= count)
@@ -389,9 +428,13 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_vec3 nx = gb_oct_decode(query ? q_noct[q] : n_oct[r]);
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);
+    gb_vec3 g0 = gb_v3s(0.0f), g1 = g0, g2 = g0;
+    if (!(p.flags & GB_GBGI_EXACT_GATHER))
+        irradiance_filtered(g, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
+                            (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK, v, &g0, &g1, &g2);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */
-        gb_vec3 e = gb_irradiance_at(nx, ld4(g, 3 * v), ld4(g, 3 * v + 1), ld4(g, 3 * v + 2));
+        gb_vec3 e = gb_irradiance_at(nx, g0, g1, g2);
         gb_vec3 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx.base_color, GB_INV_PI)), tc);
         out[j] = (float4)(c.x, c.y, c.z, 0.0f);
         return;
@@ -407,7 +450,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     if (g[3 * v].w != 0.0f && !(fx.flags & GB_BSDF_LAMBERT)) {
         /* Split gather of a mostly diffuse voxel: the diffuse lobe, base/π · w·g(μo)/G ·
          * max(0, n_x · G') over all N samples, then the glossy lobe alone over a few. */
-        gb_vec3 e = gb_irradiance_at(nx, ld4(g, 3 * v), ld4(g, 3 * v + 1), ld4(g, 3 * v + 2));
+        gb_vec3 e = gb_irradiance_at(nx, g0, g1, g2);
         cd = gb_vec3_mul(e, gb_vec3_scale(fx.base_color, gb_split_diffuse_kd(&fwo)));
         diffuse = 0;
         m = gb_split_gather_m(m);

@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
@@ -117,7 +118,7 @@ static void test_tent_corners_interpolate_linear_fields(void **state)
         assert_true(gb_gbgi_tent_corners(&p, pos, n, 5, keys, w));
         gb_u32 level = 0;
         float c[3] = {0.0f, 0.0f, 0.0f};
-        assert_true(gb_gbgi_voxel_cell(&p, pos, &level, &c[0], &c[1], &c[2]));
+        assert_true(gb_gbgi_voxel_cell(&p, pos, 0u, &level, &c[0], &c[1], &c[2]));
         gb_u64 own = gb_gbgi_voxel_key(&p, pos, n, 5);
         int found = 0;
         double wsum = 0.0, f = 0.0;
@@ -140,6 +141,49 @@ static void test_tent_corners_interpolate_linear_fields(void **state)
     }
 }
 
+/* The refinement test (gb_gbgi_refine_test): over 20000 voxels of 100 records whose octants
+ * share one lit probability (0.3) it splits about 1e-4 of them (its level; ≤ 10 allowed), while
+ * voxels of 128 records lit on one side (four octants at 0.9, four at 0.1) split nearly always
+ * (≥ 99%); too few records, all lit or none lit never split. */
+static void test_refine_test_level_and_power(void **state)
+{
+    (void)state;
+    gb_rng rng = gb_rng_init(91, 0, 0);
+    int false_splits = 0, true_splits = 0;
+    for (int t = 0; t < 20000; t++) {
+        gb_u32 c[8] = {0}, l[8] = {0};
+        for (int r = 0; r < 100; r++) {
+            int k = (int)(gb_rng_float(&rng) * 8.0f);
+            c[k]++;
+            l[k] += gb_rng_float(&rng) < 0.3f;
+        }
+        false_splits += gb_gbgi_refine_test(c, l);
+    }
+    for (int t = 0; t < 2000; t++) {
+        gb_u32 c[8] = {0}, l[8] = {0};
+        for (int r = 0; r < 128; r++) {
+            int k = (int)(gb_rng_float(&rng) * 8.0f);
+            c[k]++;
+            l[k] += gb_rng_float(&rng) < (k < 4 ? 0.9f : 0.1f);
+        }
+        true_splits += gb_gbgi_refine_test(c, l);
+    }
+    printf("refine test: %d of 20000 homogeneous voxels split, %d of 2000 half-lit ones\n", false_splits, true_splits);
+    assert_true(false_splits <= 10);
+    assert_true(true_splits >= 1980);
+    gb_u32 few[8] = {3, 3, 3, 3, 0, 0, 0, 0}, few_lit[8] = {3, 3, 0, 0, 0, 0, 0, 0};
+    assert_false(gb_gbgi_refine_test(few, few_lit)); /* 12 records: below GB_GBGI_REFINE_MIN */
+    gb_u32 all[8] = {40, 40, 40, 40, 40, 40, 40, 40}, all_lit[8] = {40, 40, 40, 40, 40, 40, 40, 40},
+           none[8] = {0};
+    assert_false(gb_gbgi_refine_test(all, all_lit));
+    gb_u32 all2[8] = {40, 40, 40, 40, 40, 40, 40, 40};
+    assert_false(gb_gbgi_refine_test(all2, none));
+    /* Huge voxels (counts scaled down by the shift) still decide: a clean step splits. */
+    gb_u32 big[8] = {1u << 22, 1u << 22, 1u << 22, 1u << 22, 1u << 22, 1u << 22, 1u << 22, 1u << 22},
+           big_lit[8] = {1u << 22, 1u << 22, 1u << 22, 1u << 22, 0, 0, 0, 0};
+    assert_true(gb_gbgi_refine_test(big, big_lit));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -149,6 +193,7 @@ int main(void)
         cmocka_unit_test(test_edge_key_packs_ids),
         cmocka_unit_test(test_hash_slot_spreads_neighbouring_voxels),
         cmocka_unit_test(test_tent_corners_interpolate_linear_fields),
+        cmocka_unit_test(test_refine_test_level_and_power),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -95,6 +95,10 @@ int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opt
         g->host_only = 1;
     } else if (!strcmp(name, "exact-gather")) {
         g->exact_gather = 1;
+    } else if (!strcmp(name, "voxel-refine")) {
+        if (!gb_parse_long(value, 0, 4, &v))
+            goto bad_refine;
+        g->refine = (uint32_t)v;
     } else if (!strcmp(name, "voxel-filter")) {
         if (strcmp(value, "box") && strcmp(value, "tent"))
             goto bad_filter;
@@ -117,6 +121,9 @@ bad_rr:
     return -1;
 bad_aa:
     snprintf(msg, msg_size, "--aa must be an integer in [1, 64], not '%s'", value);
+    return -1;
+bad_refine:
+    snprintf(msg, msg_size, "--voxel-refine must be an integer in [0, 4], not '%s'", value);
     return -1;
 bad_filter:
     snprintf(msg, msg_size, "--voxel-filter must be box or tent, not '%s'", value);

@@ -54,6 +54,9 @@ static const char usage_text[] =
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
     "      --voxel-filter F   irradiance at a pixel sample: tent (trilinear over the 8 voxels around it,\n"
     "                         default) or box (its own voxel's)\n"
+    "      --voxel-refine L   a voxel whose records disagree about the light (lit on one side, dark\n"
+    "                         on the other: thin walls, shadow edges) splits into voxels L levels\n"
+    "                         finer, 0 = never (default 2)\n"
     "With no SCENE the built-in Cornell box is rendered.\n";
 
 typedef struct render_args {
@@ -76,7 +79,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR, O_FILTER };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -90,7 +93,8 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
         {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"near-specular", required_argument, 0, O_NEAR},
-        {"voxel-filter", required_argument, 0, O_FILTER}, {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+        {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
+        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
     a->spp = -1;
@@ -162,6 +166,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_AA:
         case O_NEAR:
         case O_FILTER:
+        case O_REFINE:
         case O_GRAPH_HOST:
         case O_EXACT_GATHER: {
             char msg[192];

@@ -26,6 +26,7 @@ typedef struct gb_gbgi_opts {
     int host_only;        /* run the graph stages with the host reference instead of OpenCL */
     int exact_gather;     /* Lambertian pixels gather sample by sample too (no irradiance vector) */
     int box_filter;       /* irradiance vectors of the sample's voxel alone (--voxel-filter box) */
+    uint32_t refine;      /* levels a voxel whose records disagree about the light is refined by */
 } gb_gbgi_opts;
 
 void gb_gbgi_opts_default(gb_gbgi_opts *g);

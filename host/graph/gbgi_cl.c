@@ -31,11 +31,11 @@ static uint32_t local_size_setting(void)
 }
 
 enum { K_KEYS, K_INFO, K_REC_NODE, K_EDGE_LAYOUT, K_NODE_VOXEL, K_WEIGHTS, K_TRANSFER, K_SAMPLE_VOXEL, K_GATHER,
-       K_ROW_CLAMP, K_IRRADIANCE, K_PERMUTE, K_COUNT };
+       K_ROW_CLAMP, K_IRRADIANCE, K_PERMUTE, K_REFINE_COUNT, K_REFINE_FLAGS, K_REFINE_KEYS, K_COUNT };
 static const char *const kernel_names[K_COUNT] = {
     "gb_gbgi_keys",     "gb_gbgi_voxel_info", "gb_gbgi_rec_node",     "gb_gbgi_edge_layout", "gb_gbgi_node_voxel",
     "gb_gbgi_weights",  "gb_gbgi_transfer",   "gb_gbgi_sample_voxel", "gb_gbgi_gather",      "gb_gbgi_row_clamp",
-    "gb_gbgi_irradiance", "gb_gbgi_permute"};
+    "gb_gbgi_irradiance", "gb_gbgi_permute", "gb_gbgi_refine_count", "gb_gbgi_refine_flags", "gb_gbgi_refine_keys"};
 
 /* Buffers of one round. They are kept in a pool between rounds (rounds are alike in size, and
  * fresh buffers cost page faults on PoCL, where device memory is host memory). */
@@ -46,7 +46,7 @@ enum {
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
     B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G,
-    B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_COUNT
+    B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_ROCT, B_RCNT, B_RSPLIT, B_RSTAT, B_COUNT
 };
 
 struct gb_gbgi_device {
@@ -305,14 +305,16 @@ static double tick(double *t)
 }
 
 /* Voxel keys of p.num_records points (buffers pos, noct, mat of b) into b[keys]; a point out of
- * the key's range sets b[B_STATUS]. */
-static gb_status launch_keys(gb_gbgi_device *dev, cl_mem *b, int pos, int noct, int mat, int keys, gb_gbgi_params p)
+ * the key's range sets b[B_STATUS]. With oct ≥ 0 also each point's octant and lit bit (from
+ * b[ll]) into b[oct], for the refinement test. */
+static gb_status launch_keys(gb_gbgi_device *dev, cl_mem *b, int pos, int noct, int mat, int keys, int ll, int oct,
+                             gb_gbgi_params p)
 {
     gb_status st = GB_OK;
     arg_list a = {dev->k[K_KEYS], 0, CL_SUCCESS};
     ARGS(&a, b[pos], b[noct], b[mat], b[keys]);
     arg(&a, sizeof p, &p);
-    ARGS(&a, b[B_STATUS]);
+    ARGS(&a, b[B_STATUS], ll >= 0 ? b[ll] : NULL, oct >= 0 ? b[oct] : NULL);
     GB_CL_TRY(a.err, st, done);
     st = launch(dev, dev->k[K_KEYS], p.num_records, "gb_gbgi_keys");
 done:
@@ -414,7 +416,9 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = mk(dev, b, B_KEYS, 8 * (size_t)n, NULL)) || (st = mk(dev, b, B_RECVOX, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_VKEYS, 8 * (size_t)n, NULL)))
         goto done;
-    if ((st = launch_keys(dev, b, B_POS, B_NOCT, B_MAT, B_KEYS, p)))
+    if (p.refine && (st = mk(dev, b, B_ROCT, (size_t)n, NULL)))
+        goto done;
+    if ((st = launch_keys(dev, b, B_POS, B_NOCT, B_MAT, B_KEYS, B_LL, p.refine ? B_ROCT : -1, p)))
         goto done;
     uint32_t kst = 0;
     if ((st = gb_cl_buffer_read(dev->ctx, b[B_STATUS], 4, &kst)))
@@ -429,6 +433,45 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, vcap, vh, b[B_RECVOX], b[B_VKEYS], &nv)))
         goto done;
     p.num_voxels = nv;
+    /* Refinement (gb_gbgi_refine_test): voxels whose octants disagree about the light get the
+     * keys of finer voxels for their records, and the voxels are numbered again. */
+    if (p.refine && nv) {
+        uint32_t zeros[2] = {0, 0}, rstat[2] = {0, 0};
+        if ((st = mk(dev, b, B_RCNT, 64 * (size_t)nv, NULL)) || (st = mk(dev, b, B_RSPLIT, (size_t)nv, NULL)) ||
+            (st = mk(dev, b, B_RSTAT, 8, zeros)) || (st = gb_cl_buffer_fill(dev->ctx, b[B_RCNT], &zero, 4, 64 * (size_t)nv)))
+            goto done;
+        a = (arg_list){dev->k[K_REFINE_COUNT], 0, CL_SUCCESS};
+        ARGS(&a, b[B_RECVOX], b[B_ROCT], b[B_RCNT]);
+        arg(&a, sizeof p, &p);
+        GB_CL_TRY(a.err, st, done);
+        if ((st = launch(dev, dev->k[K_REFINE_COUNT], n, "gb_gbgi_refine_count")))
+            goto done;
+        a = (arg_list){dev->k[K_REFINE_FLAGS], 0, CL_SUCCESS};
+        ARGS(&a, b[B_RCNT], b[B_RSPLIT], b[B_RSTAT]);
+        arg(&a, sizeof p, &p);
+        GB_CL_TRY(a.err, st, done);
+        if ((st = launch(dev, dev->k[K_REFINE_FLAGS], nv, "gb_gbgi_refine_flags")) ||
+            (st = gb_cl_buffer_read(dev->ctx, b[B_RSTAT], 8, rstat)))
+            goto done;
+        if (rstat[0]) {
+            a = (arg_list){dev->k[K_REFINE_KEYS], 0, CL_SUCCESS};
+            ARGS(&a, b[B_POS], b[B_NOCT], b[B_MAT], b[B_RECVOX], b[B_RSPLIT], b[B_KEYS], b[B_RSTAT]);
+            arg(&a, sizeof p, &p);
+            GB_CL_TRY(a.err, st, done);
+            if ((st = launch(dev, dev->k[K_REFINE_KEYS], n, "gb_gbgi_refine_keys")) ||
+                (st = gb_cl_buffer_read(dev->ctx, b[B_RSTAT], 8, rstat)))
+                goto done;
+        }
+        if (rstat[1]) {
+            uint64_t want = 2ull * ((uint64_t)nv + rstat[1]);
+            uint32_t cap2 = vh->capacity;
+            while (cap2 < want && cap2 < (1u << 31))
+                cap2 <<= 1;
+            if ((st = gb_cl_hash_unique(dev->graph, b[B_KEYS], n, cap2, vh, b[B_RECVOX], b[B_VKEYS], &nv)))
+                goto done;
+            p.num_voxels = nv;
+        }
+    }
     /* Camera-only samples: their keys, looked up in the voxel table (GB_ID_NONE: no record). */
     if ((st = mk(dev, b, B_QVOX, 4 * (size_t)nq, NULL)))
         goto done;
@@ -437,7 +480,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         pq.num_records = nq;
         if ((st = mk(dev, b, B_QKEYS, 8 * (size_t)nq, NULL)))
             goto done;
-        if ((st = launch_keys(dev, b, B_QPOS, B_QNOCT, B_QMAT, B_QKEYS, pq)) ||
+        if ((st = launch_keys(dev, b, B_QPOS, B_QNOCT, B_QMAT, B_QKEYS, -1, -1, pq)) ||
             (st = gb_cl_hash_lookup(dev->graph, vh, b[B_QKEYS], nq, b[B_QVOX])))
             goto done;
     }
@@ -642,7 +685,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     a = (arg_list){dev->k[K_GATHER], 0, CL_SUCCESS};
     ARGS(&a, b[B_SLIST], b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
          b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G],
-         b[B_POS], b[B_MAT], nq ? b[B_QPOS] : b[B_POS], nq ? b[B_QMAT] : b[B_MAT], vh->table, vh->slot_ids, b[B_OUT]);
+         b[B_POS], b[B_MAT], nq ? b[B_QPOS] : b[B_POS], nq ? b[B_QMAT] : b[B_MAT], b[B_VKEYS], vh->table, vh->slot_ids, b[B_OUT]);
     arg(&a, sizeof gcount, &gcount);
     uint32_t vmask = vh->capacity - 1u;
     arg(&a, sizeof vmask, &vmask);

@@ -89,6 +89,55 @@ done:
     return st;
 }
 
+static gb_vec3 ld3(const float *a, uint32_t i) { return gb_v3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
+
+/* Refinement (gb_gbgi_refine_test, as gb_gbgi_refine_count and gb_gbgi_refine_keys): the records
+ * of a voxel whose octants disagree about the light get keys grid->refine levels finer (those
+ * whose finer key would be out of range keep theirs), then the voxels are numbered again. */
+static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid, uint64_t *keys, gb_graph *gr,
+                               uint64_t **vkeys)
+{
+    uint32_t n = rec->count, nv = gr->num_voxels;
+    uint32_t *cnt = gb_calloc((size_t)nv * 16 + 16, sizeof(uint32_t));
+    if (!cnt)
+        return gb_errorf(GB_NOMEM, "gbgi: out of host memory for the refinement test of %u voxels", nv);
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t k, v = gr->rec_voxel[i];
+        gb_gbgi_voxel_key_octant(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]), rec->mat[i] & GB_REC_MAT_MASK, 0u,
+                                 &k);
+        cnt[16 * (size_t)v + k]++;
+        if (rec->ll[3 * (size_t)i] + rec->ll[3 * (size_t)i + 1] + rec->ll[3 * (size_t)i + 2] > 0.0f)
+            cnt[16 * (size_t)v + 8 + k]++;
+    }
+    uint8_t *split = gb_malloc_array(nv ? nv : 1, 1);
+    if (!split) {
+        gb_free(cnt);
+        return gb_errorf(GB_NOMEM, "gbgi: out of host memory for the refinement test of %u voxels", nv);
+    }
+    uint32_t any = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        split[v] = (uint8_t)gb_gbgi_refine_test(&cnt[16 * (size_t)v], &cnt[16 * (size_t)v + 8]);
+        any += split[v];
+    }
+    gb_free(cnt);
+    gb_status st = GB_OK;
+    if (any) {
+        for (uint32_t i = 0; i < n; i++) {
+            if (!split[gr->rec_voxel[i]])
+                continue;
+            uint64_t k = gb_gbgi_voxel_key_refined(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]),
+                                                   rec->mat[i] & GB_REC_MAT_MASK, grid->refine);
+            if (k != GB_KEY_EMPTY)
+                keys[i] = k;
+        }
+        gb_free(*vkeys);
+        *vkeys = NULL;
+        st = dense_ids(keys, n, gr->rec_voxel, &gr->num_voxels, vkeys);
+    }
+    gb_free(split);
+    return st;
+}
+
 /* Counting sort of items by group: off (groups+1) and list (items in index order per group). */
 static gb_status group_by(const uint32_t *group, uint32_t n, uint32_t groups, uint32_t **off, uint32_t **list)
 {
@@ -111,7 +160,6 @@ static gb_status group_by(const uint32_t *group, uint32_t n, uint32_t groups, ui
     return GB_OK;
 }
 
-static gb_vec3 ld3(const float *a, uint32_t i) { return gb_v3(a[3 * i], a[3 * i + 1], a[3 * i + 2]); }
 
 /* A voxel's representative BSDF (DESIGN §5): its material with the mean albedo of its records
  * (textures included) as base colour. */
@@ -150,6 +198,8 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
         }
     }
     if ((st = dense_ids(keys, n, gr->rec_voxel, &gr->num_voxels, &vkeys)))
+        goto fail;
+    if (grid.refine && (st = refine_voxels(rec, &grid, keys, gr, &vkeys)))
         goto fail;
     uint32_t nv = gr->num_voxels;
     if ((st = group_by(gr->rec_voxel, n, nv, &gr->vox_rec_off, &gr->vox_recs)))
@@ -483,6 +533,12 @@ static void irradiance_at_pos(const vox_index *x, const float *g, const gb_gbgi_
     for (int k = 0; k < 9; k++)
         out[k] = gv[k];
     if ((grid->flags & GB_GBGI_BOX_FILTER) || !x->slot || !gb_gbgi_tent_corners(grid, pos, n, mat, keys, w))
+        return;
+    /* A refined voxel (not among the corners, which are at the unrefined level) keeps its own. */
+    int own = 0;
+    for (int c = 0; c < 8; c++)
+        own |= keys[c] == x->keys[v];
+    if (!own)
         return;
     float acc[9] = {0}, wsum = 0.0f;
     for (int c = 0; c < 8; c++) {

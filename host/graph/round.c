@@ -42,6 +42,7 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
     g->near_specular = 0.15f;
     g->rr_depth = 2;
     g->aa = 1;
+    g->refine = 2;
 }
 
 /* What a checkpoint must carry besides the film so that a resumed render continues with the
@@ -214,6 +215,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             sums[i] = 0.0;
         grid_init(&grid, tr, o, voxel_px, seed_r);
         grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u);
+        grid.refine = g->refine;
         st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
                            &rs->nonfinite);
         ta = gb_time_now();

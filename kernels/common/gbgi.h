@@ -192,7 +192,8 @@ typedef struct gb_gbgi_params {
     gb_u32 seed_lo, seed_hi;
     gb_u32 flags;      /* row 5: GB_GBGI_* */
     gb_u32 aa;         /*        camera samples per path sample (gbgi --aa) */
-    gb_u32 pad1, pad2;
+    gb_u32 refine;     /*        levels a disagreeing voxel is refined by (gb_gbgi_refine_test; 0 = off) */
+    gb_u32 pad2;
 } gb_gbgi_params;      /* 96 bytes */
 
 /* gb_gbgi_params.flags */
@@ -200,9 +201,11 @@ typedef struct gb_gbgi_params {
 #define GB_GBGI_BOX_FILTER 2u   /* irradiance vectors from the sample's own voxel only (no tent filter) */
 
 /* The voxel grid coordinates of pos: its level and continuous cell coordinates c (the cell is
- * floor(c), its centre floor(c) + 0.5). Returns 0 when pos has no voxel (not finite, too far). */
-GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 *level_out, float *cx, float *cy,
-                             float *cz)
+ * floor(c), its centre floor(c) + 0.5), refine levels finer than the camera distance asks for
+ * (0: the voxel of DESIGN §4; a refined voxel of the disagreement test below is 2^-refine of
+ * its size). Returns 0 when pos has no voxel (not finite, too far). */
+GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine, gb_u32 *level_out, float *cx,
+                             float *cy, float *cz)
 {
     float dx = pos.x - p->cam[0], dy = pos.y - p->cam[1], dz = pos.z - p->cam[2];
     float d2 = dx * dx + dy * dy + dz * dz;
@@ -222,6 +225,7 @@ GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 *level
         gb_u32 l = level + step;
         level = (l <= GB_PACK_LEVEL_MAX && c * gb_pow2f(2 * (int)(l - 1u)) < t2) ? l : level;
     }
+    level = level > refine ? level - refine : 0u;
     float inv_h = (1.0f / p->h0) * gb_pow2f(-(int)level);
     /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
     float scale = gb_pow2f((int)(GB_PACK_LEVEL_MAX - level));
@@ -240,14 +244,77 @@ GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 *level
  * (no sqrt or log, whose OpenCL precision is ulp-bounded; one division, of the round constant
  * h0) and with contraction off, so that host and device compute the very same keys. p by
  * pointer: no copy of the 96-byte struct per record where the compiler keeps it a call. */
-GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
+/* The voxel key refine levels finer than DESIGN §4's (gb_gbgi_voxel_cell), and in *octant the
+ * octant of pos inside that voxel (bit 0: upper half in x, 1: in y, 2: in z). */
+GB_FN gb_u64 gb_gbgi_voxel_key_octant(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material,
+                                      gb_u32 refine, gb_u32 *octant)
 {
     gb_u32 level;
     float cx, cy, cz;
-    if (!gb_gbgi_voxel_cell(p, pos, &level, &cx, &cy, &cz))
+    *octant = 0u;
+    if (!gb_gbgi_voxel_cell(p, pos, refine, &level, &cx, &cy, &cz))
         return GB_KEY_EMPTY;
-    return gb_voxel_key_pack((gb_i32)gb_floorf(cx), (gb_i32)gb_floorf(cy), (gb_i32)gb_floorf(cz), level,
-                             gb_normal_bucket(n), material);
+    float fx = gb_floorf(cx), fy = gb_floorf(cy), fz = gb_floorf(cz);
+    *octant = (gb_u32)(cx - fx >= 0.5f) | (gb_u32)(cy - fy >= 0.5f) << 1 | (gb_u32)(cz - fz >= 0.5f) << 2;
+    return gb_voxel_key_pack((gb_i32)fx, (gb_i32)fy, (gb_i32)fz, level, gb_normal_bucket(n), material);
+}
+
+GB_FN gb_u64 gb_gbgi_voxel_key_refined(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material,
+                                       gb_u32 refine)
+{
+    gb_u32 octant;
+    return gb_gbgi_voxel_key_octant(p, pos, n, material, refine, &octant);
+}
+
+GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
+{
+    return gb_gbgi_voxel_key_refined(p, pos, n, material, 0u);
+}
+
+/* Refinement (the voxels of a round adapt to what their records see): a voxel whose records
+ * disagree about the light is split into voxels p->refine levels finer (--voxel-refine). The test:
+ * cnt[k] records of the voxel and lit[k] of them with a lit light sample (Ll ≠ 0) in each of
+ * its 8 octants (gb_gbgi_voxel_key_octant); refine when the lit fraction differs between the octants by
+ * a chi-square test of homogeneity at p = 1e-4 (2 × K table, K the occupied octants, K − 1
+ * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
+ * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the
+ * other, which one shared estimate would blur into a bright or dark seam. In integers only
+ * (counts above 2^15 scaled down by a shift, in place), so that host and device decide alike:
+ *   χ² = Σ_k (N·m_k − n_k·M)² / (n_k·M·(N − M)) > crit  ⟺  16·Σ_k ⌊a_k²/n_k⌋ > crit16·M·(N − M). */
+#define GB_GBGI_REFINE_MIN 16u
+
+GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
+{
+    /* χ² quantiles at p = 1e-4 for 1..7 degrees of freedom, × 16 and rounded. */
+    const gb_u64 crit16[8] = {0, 242, 295, 338, 376, 412, 446, 478};
+    gb_u64 total = 0;
+    for (int k = 0; k < 8; k++)
+        total += cnt[k];
+    if (total < GB_GBGI_REFINE_MIN)
+        return 0;
+    gb_u32 shift = 0u;
+    while ((total >> shift) >= 32768u)
+        shift++;
+    gb_u64 N = 0, M = 0;
+    int used = 0;
+    for (int k = 0; k < 8; k++) {
+        cnt[k] >>= shift;
+        lit[k] >>= shift;
+        N += cnt[k];
+        M += lit[k];
+        used += cnt[k] != 0u;
+    }
+    if (used < 2 || M == 0 || M >= N)
+        return 0;
+    gb_u64 sum = 0;
+    for (int k = 0; k < 8; k++) {
+        if (!cnt[k])
+            continue;
+        gb_u64 x = N * lit[k], y = (gb_u64)cnt[k] * M;
+        gb_u64 a = x > y ? x - y : y - x;
+        sum += a * a / cnt[k];
+    }
+    return 16u * sum > crit16[used - 1] * M * (N - M);
 }
 
 /* The tent (trilinear) filter of the irradiance vectors at pos: the 8 voxels of the same level,
@@ -262,7 +329,7 @@ GB_FN int gb_gbgi_tent_corners(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
 {
     gb_u32 level;
     float cx, cy, cz;
-    if (!gb_gbgi_voxel_cell(p, pos, &level, &cx, &cy, &cz))
+    if (!gb_gbgi_voxel_cell(p, pos, 0u, &level, &cx, &cy, &cz))
         return 0;
     float bx = gb_floorf(cx - 0.5f), by = gb_floorf(cy - 0.5f), bz = gb_floorf(cz - 0.5f);
     float tx = cx - 0.5f - bx, ty = cy - 0.5f - by, tz = cz - 0.5f - bz;

@@ -70,15 +70,72 @@ GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diff
 /* Reads: pos, n_oct, mat of every record. Writes: keys[i] (DESIGN §4 packing) or GB_KEY_EMPTY
  * with status GB_KERR_KEY_RANGE when the point is outside the key's range. */
 __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct, const __global uint *mat,
-                           __global ulong *keys, gb_gbgi_params p, __global uint *status)
+                           __global ulong *keys, gb_gbgi_params p, __global uint *status,
+                           const __global float *ll, __global uchar *oct)
 {
     uint i = get_global_id(0);
     if (i >= p.num_records)
         return;
-    ulong k = gb_gbgi_voxel_key(&p, ld3(pos, i), gb_oct_decode(n_oct[i]), mat[i] & GB_REC_MAT_MASK);
+    uint o;
+    ulong k = gb_gbgi_voxel_key_octant(&p, ld3(pos, i), gb_oct_decode(n_oct[i]), mat[i] & GB_REC_MAT_MASK, 0u, &o);
     if (k == GB_KEY_EMPTY)
         atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_KEY_RANGE);
     keys[i] = k;
+    /* For the refinement test (oct not NULL): the record's octant, and bit 3 when it is lit. */
+    if (oct)
+        oct[i] = (uchar)(o | (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f ? 8u : 0u));
+}
+
+/* Refinement counts (gb_gbgi_refine_test): per record, one more in its voxel's octant (low 32
+ * bits) and, when it is lit, one more lit there (high 32 bits), one 64-bit integer atomic per
+ * record, so the counts do not depend on the order. Reads: rec_voxel, oct (gb_gbgi_keys).
+ * Writes: cnt[8v + k] (zeroed by the host). */
+__kernel void gb_gbgi_refine_count(const __global uint *rec_voxel, const __global uchar *oct,
+                                   __global ulong *cnt, gb_gbgi_params p)
+{
+    uint i = get_global_id(0);
+    if (i >= p.num_records)
+        return;
+    uint o = oct[i];
+    atom_add(&cnt[8 * rec_voxel[i] + (o & 7u)], 1UL + ((ulong)(o >> 3) << 32));
+}
+
+/* The test per voxel: split[v] = 1 when its octants disagree; status[0] counts such voxels.
+ * Reads: cnt. Writes: split[0..num_voxels), status[0]. */
+__kernel void gb_gbgi_refine_flags(const __global ulong *cnt, __global uchar *split, __global uint *status,
+                                   gb_gbgi_params p)
+{
+    uint v = get_global_id(0);
+    if (v >= p.num_voxels)
+        return;
+    uint c[8], l[8];
+    for (int k = 0; k < 8; k++) {
+        ulong x = cnt[8 * v + k];
+        c[k] = (uint)x;
+        l[k] = (uint)(x >> 32);
+    }
+    int s = gb_gbgi_refine_test(c, l);
+    split[v] = (uchar)s;
+    if (s)
+        atomic_inc(status);
+}
+
+/* Refined keys: a record of a split voxel gets its key p.refine levels finer (unless that key is
+ * out of range), and status[1] counts them. Reads: pos, n_oct, mat, rec_voxel, split. Writes:
+ * keys (in place), status[1]. */
+__kernel void gb_gbgi_refine_keys(const __global float *pos, const __global uint *n_oct, const __global uint *mat,
+                                  const __global uint *rec_voxel, const __global uchar *split,
+                                  __global ulong *keys, __global uint *status, gb_gbgi_params p)
+{
+    uint i = get_global_id(0);
+    if (i >= p.num_records || !split[rec_voxel[i]])
+        return;
+    ulong key = gb_gbgi_voxel_key_refined(&p, ld3(pos, i), gb_oct_decode(n_oct[i]), mat[i] & GB_REC_MAT_MASK,
+                                          p.refine);
+    if (key != GB_KEY_EMPTY) {
+        keys[i] = key;
+        atomic_inc(&status[1]);
+    }
 }
 
 /* Reads: the voxel CSR (vox_off, vox_recs: records of voxel v in record order), n_oct, albedo,
@@ -364,7 +421,7 @@ __kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global ui
 /* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)
  * over the voxels that exist and share v's split flag (g.w), renormalised; v's own under the box
  * filter. As irradiance_at_pos in graph_host.c. */
-GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *vtable,
+GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *vkeys, const __global ulong *vtable,
                                const __global uint *vslot_ids, uint vmask, const gb_gbgi_params *p, gb_vec3 pos,
                                gb_vec3 n, uint mat, uint v, gb_vec3 *g0, gb_vec3 *g1, gb_vec3 *g2)
 {
@@ -374,6 +431,12 @@ GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *v
     ulong keys[8];
     float w[8];
     if ((p->flags & GB_GBGI_BOX_FILTER) || !gb_gbgi_tent_corners(p, pos, n, mat, keys, w))
+        return;
+    /* A refined voxel (not among the corners, which are at the unrefined level) keeps its own. */
+    int own = 0;
+    for (int c = 0; c < 8; c++)
+        own |= keys[c] == vkeys[v];
+    if (!own)
         return;
     float flag = g[3 * v].w, wsum = 0.0f;
     gb_vec3 a0 = gb_v3s(0.0f), a1 = gb_v3s(0.0f), a2 = gb_v3s(0.0f);
@@ -414,7 +477,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
                              const __global float *p_iqb, const __global half *p_ebtb,
                              const __global uint *p_node, const __global float4 *l, const __global float4 *g,
                              const __global float *pos, const __global uint *mat, const __global float *q_pos,
-                             const __global uint *q_mat, const __global ulong *vtable,
+                             const __global uint *q_mat, const __global ulong *vkeys, const __global ulong *vtable,
                              const __global uint *vslot_ids, __global float4 *out, uint count, uint vmask,
                              gb_gbgi_params p)
 {
@@ -430,7 +493,7 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_vec3 tc = ld3(chain, j);
     gb_vec3 g0 = gb_v3s(0.0f), g1 = g0, g2 = g0;
     if (!(p.flags & GB_GBGI_EXACT_GATHER))
-        irradiance_filtered(g, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
+        irradiance_filtered(g, vkeys, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
                             (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK, v, &g0, &g1, &g2);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */

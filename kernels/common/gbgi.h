@@ -273,8 +273,10 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
 
 /* Refinement (the voxels of a round adapt to what their records see): a voxel whose records
  * disagree about the light is split into voxels p->refine levels finer (--voxel-refine). The test:
- * cnt[k] records of the voxel and lit[k] of them with a lit light sample (Ll ≠ 0) in each of
- * its 8 octants (gb_gbgi_voxel_key_octant); refine when the lit fraction differs between the octants by
+ * cnt[k] records of the voxel and lit[k] of them "lit" in each of its 8 octants
+ * (gb_gbgi_voxel_key_octant), a record being lit when its light sample is (Ll ≠ 0) or, failing
+ * that, its continuation's next record's is (so that surfaces lit only indirectly, as a ceiling
+ * next to a lit room, separate too); refine when the lit fraction differs between the octants by
  * a chi-square test of homogeneity at p = 1e-4 (2 × K table, K the occupied octants, K − 1
  * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
  * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the

@@ -67,8 +67,18 @@ GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diff
 #endif
 }
 
+/* Whether record i is "lit" for the refinement test (gb_gbgi_refine_test; as refine_voxels in
+ * graph_host.c): its light sample is, or its continuation's next record's is. */
+GB_FN int gb_gbgi_record_lit(const __global float *ll, const __global uint *mat, uint i, uint n)
+{
+    if (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f)
+        return 1;
+    return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && ll[3 * i + 3] + ll[3 * i + 4] + ll[3 * i + 5] > 0.0f;
+}
+
 /* Reads: pos, n_oct, mat of every record. Writes: keys[i] (DESIGN §4 packing) or GB_KEY_EMPTY
- * with status GB_KERR_KEY_RANGE when the point is outside the key's range. */
+ * with status GB_KERR_KEY_RANGE when the point is outside the key's range. With oct
+ * (not NULL), also the refinement test's octant and lit bit of each record. */
 __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct, const __global uint *mat,
                            __global ulong *keys, gb_gbgi_params p, __global uint *status,
                            const __global float *ll, __global uchar *oct)
@@ -83,7 +93,7 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     keys[i] = k;
     /* For the refinement test (oct not NULL): the record's octant, and bit 3 when it is lit. */
     if (oct)
-        oct[i] = (uchar)(o | (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f ? 8u : 0u));
+        oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? 8u : 0u));
 }
 
 /* Refinement counts (gb_gbgi_refine_test): per record, one more in its voxel's octant (low 32

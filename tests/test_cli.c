@@ -86,7 +86,8 @@ static void test_cli_runtime_errors_exit_1(void **state)
 static void test_cli_render_writes_outputs_and_stats(void **state)
 {
     (void)state;
-    assert_int_equal(run("render -o pt.exr --png pt.png --stats pt.json --width 24 --height 16 --spp 4 --seed 3 --quiet",
+    assert_int_equal(run("render --mode pt -o pt.exr --png pt.png --stats pt.json --width 24 --height 16 --spp 4 "
+                         "--seed 3 --quiet",
                          "pt.txt"),
                      0);
     assert_true(exists("pt.exr"));
@@ -114,7 +115,8 @@ static void test_cli_render_writes_outputs_and_stats(void **state)
 static void test_cli_gbgi_stats_keys(void **state)
 {
     (void)state;
-    assert_int_equal(run("render --mode gbgi -o g.exr --stats g.json --width 24 --height 16 --spp 4 --quiet", "g.txt"), 0);
+    /* No --mode: gbgi is the default integrator. */
+    assert_int_equal(run("render -o g.exr --stats g.json --width 24 --height 16 --spp 4 --quiet", "g.txt"), 0);
     char *j = slurp("g.json");
     assert_non_null(j);
     static const char *const keys[] = {"\"integrator\": \"gbgi\"", "\"device\"", "\"rounds\"", "\"records\"",
@@ -134,8 +136,8 @@ static void test_cli_gbgi_stats_keys(void **state)
 static void test_cli_deterministic_bytes(void **state)
 {
     (void)state;
-    assert_int_equal(run("render -o d1.exr --width 20 --height 12 --spp 3 --threads 1 --quiet", NULL), 0);
-    assert_int_equal(run("render -o d2.exr --width 20 --height 12 --spp 3 --threads 2 --quiet", NULL), 0);
+    assert_int_equal(run("render --mode pt -o d1.exr --width 20 --height 12 --spp 3 --threads 1 --quiet", NULL), 0);
+    assert_int_equal(run("render --mode pt -o d2.exr --width 20 --height 12 --spp 3 --threads 2 --quiet", NULL), 0);
     assert_int_equal(run("compare d1.exr d2.exr --json", "c.json"), 0);
     char *c = slurp("c.json");
     assert_non_null(strstr(c, "\"max_abs_diff\": 0"));

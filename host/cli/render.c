@@ -38,7 +38,7 @@ static const char usage_text[] =
     "      --camera N         which camera of the scene (default 0)\n"
     "      --stats OUT.json   write render statistics as one JSON object\n"
     "      --quiet            no progress line or summary\n"
-    "      --mode pt|gbgi     integrator (default pt)\n"
+    "      --mode pt|gbgi     integrator (default gbgi)\n"
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default 2)\n"
     "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 8)\n"
@@ -97,6 +97,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
+    a->mode_gbgi = 1; /* gbgi reaches pt's error sooner on every suite scene (README, session 4) */
     a->spp = -1;
     a->width = a->height = a->max_depth = -1;
     optind = 0; /* glibc: full re-initialisation, so the command can be parsed more than once */

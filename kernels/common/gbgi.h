@@ -240,12 +240,12 @@ GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine
     return gb_fabsf(*cx) < 1e9f && gb_fabsf(*cy) < 1e9f && gb_fabsf(*cz) < 1e9f;
 }
 
-/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. Written with products only
- * (no sqrt or log, whose OpenCL precision is ulp-bounded; one division, of the round constant
- * h0) and with contraction off, so that host and device compute the very same keys. p by
- * pointer: no copy of the 96-byte struct per record where the compiler keeps it a call. */
-/* The voxel key refine levels finer than DESIGN §4's (gb_gbgi_voxel_cell), and in *octant the
- * octant of pos inside that voxel (bit 0: upper half in x, 1: in y, 2: in z). */
+/* The voxel key of pos refine levels finer than DESIGN §4's (gb_gbgi_voxel_cell), GB_KEY_EMPTY
+ * when out of range, and in *octant the octant of pos inside that voxel (bit 0: upper half in
+ * x, 1: in y, 2: in z). Written with products only (no sqrt or log, whose OpenCL precision is
+ * ulp-bounded; one division, of the round constant h0) and with contraction off, so that host
+ * and device compute the very same keys. p by pointer: no copy of the 96-byte struct per record
+ * where the compiler keeps it a call. */
 GB_FN gb_u64 gb_gbgi_voxel_key_octant(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material,
                                       gb_u32 refine, gb_u32 *octant)
 {
@@ -266,6 +266,7 @@ GB_FN gb_u64 gb_gbgi_voxel_key_refined(const gb_gbgi_params *p, gb_vec3 pos, gb_
     return gb_gbgi_voxel_key_octant(p, pos, n, material, refine, &octant);
 }
 
+/* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. */
 GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material)
 {
     return gb_gbgi_voxel_key_refined(p, pos, n, material, 0u);
@@ -325,7 +326,8 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
  * the box filter's O(cell) offset between a pixel's position and its voxel's centre; it averages
  * 8 voxels' samples instead of one. The caller skips the voxels that do not exist (or whose
  * irradiance vectors mean something else: split flag) and renormalises. Returns 0 when pos has
- * no voxel. The sample's own voxel is always one of the 8. */
+ * no voxel. The sample's own unrefined voxel is always one of the 8 (a refined voxel is not:
+ * the callers keep its own vectors then). */
 GB_FN int gb_gbgi_tent_corners(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, gb_u32 material, gb_u64 *keys,
                                float *w)
 {

@@ -106,10 +106,7 @@ static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid
         gb_gbgi_voxel_key_octant(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]), rec->mat[i] & GB_REC_MAT_MASK, 0u,
                                  &k);
         cnt[16 * (size_t)v + k]++;
-        const float *l = &rec->ll[3 * (size_t)i];
-        int lit = l[0] + l[1] + l[2] > 0.0f ||
-                  ((rec->mat[i] & GB_REC_HAS_NEXT) && i + 1 < n && l[3] + l[4] + l[5] > 0.0f);
-        if (lit)
+        if (gb_gbgi_record_lit(rec->ll, rec->mat, i, n))
             cnt[16 * (size_t)v + 8 + k]++;
     }
     uint8_t *split = gb_malloc_array(nv ? nv : 1, 1);

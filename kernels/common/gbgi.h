@@ -274,10 +274,10 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
 
 /* Refinement (the voxels of a round adapt to what their records see): a voxel whose records
  * disagree about the light is split into voxels p->refine levels finer (--voxel-refine). The test:
- * cnt[k] records of the voxel and lit[k] of them "lit" in each of its 8 octants
- * (gb_gbgi_voxel_key_octant), a record being lit when its light sample is (Ll ≠ 0) or, failing
- * that, its continuation's next record's is (so that surfaces lit only indirectly, as a ceiling
- * next to a lit room, separate too); refine when the lit fraction differs between the octants by
+ * cnt[k] records of the voxel and lit[k] of them lit (gb_gbgi_record_lit: its light sample is,
+ * or, failing that, its continuation's next record's, so that surfaces lit only indirectly, as
+ * a ceiling next to a lit room, separate too) in each of its 8 octants
+ * (gb_gbgi_voxel_key_octant); refine when the lit fraction differs between the octants by
  * a chi-square test of homogeneity at p = 1e-4 (2 × K table, K the occupied octants, K − 1
  * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
  * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the
@@ -285,6 +285,15 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
  * (counts above 2^15 scaled down by a shift, in place), so that host and device decide alike:
  *   χ² = Σ_k (N·m_k − n_k·M)² / (n_k·M·(N − M)) > crit  ⟺  16·Σ_k ⌊a_k²/n_k⌋ > crit16·M·(N − M). */
 #define GB_GBGI_REFINE_MIN 16u
+
+/* Whether record i of n is "lit" for the test: its light sample is (Ll ≠ 0), or its
+ * continuation's next record's is. ll: 3 floats per record; mat: the records' material words. */
+GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *mat, gb_u32 i, gb_u32 n)
+{
+    if (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f)
+        return 1;
+    return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && ll[3 * i + 3] + ll[3 * i + 4] + ll[3 * i + 5] > 0.0f;
+}
 
 GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 {

@@ -67,15 +67,6 @@ GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diff
 #endif
 }
 
-/* Whether record i is "lit" for the refinement test (gb_gbgi_refine_test; as refine_voxels in
- * graph_host.c): its light sample is, or its continuation's next record's is. */
-GB_FN int gb_gbgi_record_lit(const __global float *ll, const __global uint *mat, uint i, uint n)
-{
-    if (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f)
-        return 1;
-    return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && ll[3 * i + 3] + ll[3 * i + 4] + ll[3 * i + 5] > 0.0f;
-}
-
 /* Reads: pos, n_oct, mat of every record. Writes: keys[i] (DESIGN §4 packing) or GB_KEY_EMPTY
  * with status GB_KERR_KEY_RANGE when the point is outside the key's range. With oct
  * (not NULL), also the refinement test's octant and lit bit of each record. */

@@ -583,8 +583,9 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
             const gb_bsdf *fx = &smp->bsdf[j];
             gb_vec3 xpos = query ? ld3(qrec->pos, q) : ld3(rec->pos, r);
             uint32_t xmat = (query ? qrec->mat[q] : rec->mat[r]) & GB_REC_MAT_MASK;
-            float gv[9];
-            if (!exact)
+            float gv[9] = {0};
+            /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
+            if (!exact && ((fx->flags & GB_BSDF_LAMBERT) || g[10 * (size_t)v + 9] != 0.0f))
                 irradiance_at_pos(&vx, g, &grid, xpos, nx, xmat, v, gv);
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
                 gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));

@@ -493,7 +493,8 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);
     gb_vec3 g0 = gb_v3s(0.0f), g1 = g0, g2 = g0;
-    if (!(p.flags & GB_GBGI_EXACT_GATHER))
+    /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
+    if (!(p.flags & GB_GBGI_EXACT_GATHER) && ((fx.flags & GB_BSDF_LAMBERT) || g[3 * v].w != 0.0f))
         irradiance_filtered(g, vkeys, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
                             (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK, v, &g0, &g1, &g2);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {

@@ -30,18 +30,18 @@ static uint32_t local_size_setting(void)
     return (v >= 1 && v <= 256 && (v & (v - 1)) == 0) ? (uint32_t)v : 64u;
 }
 
-enum { K_KEYS, K_INFO, K_REC_NODE, K_EDGE_LAYOUT, K_NODE_VOXEL, K_WEIGHTS, K_TRANSFER, K_SAMPLE_VOXEL, K_GATHER,
+enum { K_KEYS, K_INFO, K_REC_NODE, K_EDGE_LAYOUT, K_NODE_VOXEL, K_WEIGHTS, K_TRANSFER, K_GATHER,
        K_ROW_CLAMP, K_IRRADIANCE, K_PERMUTE, K_REFINE_COUNT, K_REFINE_FLAGS, K_REFINE_KEYS, K_COUNT };
 static const char *const kernel_names[K_COUNT] = {
     "gb_gbgi_keys",     "gb_gbgi_voxel_info", "gb_gbgi_rec_node",     "gb_gbgi_edge_layout", "gb_gbgi_node_voxel",
-    "gb_gbgi_weights",  "gb_gbgi_transfer",   "gb_gbgi_sample_voxel", "gb_gbgi_gather",      "gb_gbgi_row_clamp",
+    "gb_gbgi_weights",  "gb_gbgi_transfer",   "gb_gbgi_gather",      "gb_gbgi_row_clamp",
     "gb_gbgi_irradiance", "gb_gbgi_permute", "gb_gbgi_refine_count", "gb_gbgi_refine_flags", "gb_gbgi_refine_keys"};
 
 /* Buffers of one round. They are kept in a pool between rounds (rounds are alike in size, and
  * fresh buffers cost page faults on PoCL, where device memory is host memory). */
 enum {
     B_POS, B_NOCT, B_WOOCT, B_MAT, B_ALB, B_WLOCT, B_LL, B_WBOCT, B_INVQB, B_EBTB, B_VOXALB,
-    B_PWL, B_PLL, B_PWB, B_PIQB, B_PEBTB, B_PNODE, B_PEDGE, B_SSEG, B_SOFF, B_SLIST,
+    B_PWL, B_PLL, B_PWB, B_PIQB, B_PEBTB, B_PNODE, B_PEDGE,
     B_FIRST, B_CHAIN, B_SBSDF,
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
@@ -667,31 +667,20 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))
         goto done;
-    /* Primary gather (DESIGN §6), samples grouped by voxel (a CSR of samples). */
-    if ((st = mk(dev, b, B_OUT, 16 * (size_t)ns, NULL)) || (st = mk(dev, b, B_SSEG, 4 * (size_t)ns, NULL)) ||
-        (st = mk(dev, b, B_SOFF, 4 * ((size_t)nv + 1), NULL)) || (st = mk(dev, b, B_SLIST, 4 * (size_t)ns, NULL)))
+    /* Primary gather (DESIGN §6), in sample order. */
+    if ((st = mk(dev, b, B_OUT, 16 * (size_t)ns, NULL)))
         goto done;
     if (ns && (st = gb_cl_buffer_fill(dev->ctx, b[B_OUT], &zero, 4, 16 * (size_t)ns)))
         goto done;
-    a = (arg_list){dev->k[K_SAMPLE_VOXEL], 0, CL_SUCCESS};
-    ARGS(&a, b[B_FIRST], b[B_RECVOX], b[B_QVOX], b[B_SSEG], b[B_OUT]);
-    arg(&a, sizeof p, &p);
-    GB_CL_TRY(a.err, st, done);
-    if ((st = launch(dev, dev->k[K_SAMPLE_VOXEL], ns, "gb_gbgi_sample_voxel")))
-        goto done;
-    uint32_t gcount = 0;
-    if ((st = gb_cl_csr_build(dev->graph, b[B_SSEG], ns, nv, b[B_SOFF], b[B_SLIST], &gcount)))
-        goto done;
     a = (arg_list){dev->k[K_GATHER], 0, CL_SUCCESS};
-    ARGS(&a, b[B_SLIST], b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
+    ARGS(&a, b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
          b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G],
          b[B_POS], b[B_MAT], nq ? b[B_QPOS] : b[B_POS], nq ? b[B_QMAT] : b[B_MAT], b[B_VKEYS], vh->table, vh->slot_ids, b[B_OUT]);
-    arg(&a, sizeof gcount, &gcount);
     uint32_t vmask = vh->capacity - 1u;
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
-    if ((st = launch(dev, dev->k[K_GATHER], gcount, "gb_gbgi_gather")))
+    if ((st = launch(dev, dev->k[K_GATHER], ns, "gb_gbgi_gather")))
         goto done;
     if ((st = gb_cl_buffer_read(dev->ctx, b[B_OUT], 16 * (size_t)ns, out)))
         goto done;

@@ -13,7 +13,7 @@
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
 
 #define GB_DEVICE 1
-#define GB_FN
+#define GB_FN static inline
 #define GB_GLOBAL __global
 #define GB_CONSTANT __constant
 typedef uint gb_u32;

@@ -399,26 +399,6 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     g[3 * v + 2] = (float4)(gbl.x, gbl.y, gbl.z, 0.0f) * inv_n;
 }
 
-/* Writes the voxel of each sample's first record (GB_ID_NONE when the path found none): the
- * segments of the CSR that orders the gather by voxel. A camera-only sample (GB_SAMPLE_QUERY)
- * has its voxel from the lookup (q_voxel); when its voxel holds no record, out[j].w = 1 asks
- * the host to use its path sample's colour instead. */
-__kernel void gb_gbgi_sample_voxel(const __global uint *first, const __global uint *rec_voxel,
-                                   const __global uint *q_voxel, __global uint *seg, __global float4 *out,
-                                   gb_gbgi_params p)
-{
-    uint j = get_global_id(0);
-    if (j >= p.num_samples)
-        return;
-    uint r = first[j], v = GB_ID_NONE;
-    if (r != GB_ID_NONE) {
-        v = (r & GB_SAMPLE_QUERY) ? q_voxel[r & ~GB_SAMPLE_QUERY] : rec_voxel[r];
-        if (v == GB_ID_NONE)
-            out[j] = (float4)(0.0f, 0.0f, 0.0f, 1.0f);
-    }
-    seg[j] = v;
-}
-
 /* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)
  * over the voxels that exist and share v's split flag (g.w), renormalised; v's own under the box
  * filter. As irradiance_at_pos in graph_host.c. */
@@ -463,14 +443,17 @@ GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *v
  *                                        + f_x(ω_o, ω_B,i)|cos_x|/q_B,i·(Eb_i + T_i·L[node_i]) ]
  * with f_x the exact BSDF of the sample (its own textures and normal) and a stratified subset
  * of M = min(N, gather_m) of the voxel's N records (all of them when N ≤ gather_m).
- * Work-item t handles sample slist[t]: samples come grouped by voxel, and the voxel's records
- * are contiguous (the p_* arrays, in CSR order), so neighbouring work-items read the same
- * cache lines. A camera-only sample (GB_SAMPLE_QUERY | q) reads its normal, ω_o and voxel from
- * the q_* arrays. Irradiance vectors come through the tent filter over the voxel table (vtable,
- * vslot_ids; mask vmask) at the sample's position. Reads: samples, the permuted records, l, g.
- * Writes: out[j] for every j in slist (the host zeroes out, since samples without a record are
- * not in slist). */
-__kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *first, const __global float *chain,
+ * Work-item j handles sample j, in sample order: its own fields (first, chain, sbsdf and its
+ * record's, which pass 1 wrote in sample order) stream, while the voxel data it reads (g, the
+ * tent's neighbours, the voxel's records in CSR order) are shared by the samples of nearby
+ * pixels. Grouping the samples by voxel instead (a CSR of samples) made every sample's own
+ * fields a cache miss: the gather was 1.4× slower on PoCL. A camera-only sample
+ * (GB_SAMPLE_QUERY | q) reads its normal, ω_o and voxel from the q_* arrays; when its voxel
+ * holds no record, out[j].w = 1 asks the host to use its path sample's colour instead.
+ * Irradiance vectors come through the tent filter over the voxel table (vtable, vslot_ids;
+ * mask vmask) at the sample's position. Reads: samples, the permuted records, l, g. Writes:
+ * out[j] for the samples with a record (the host zeroes out). */
+__kernel void gb_gbgi_gather(const __global uint *first, const __global float *chain,
                              const __global gb_bsdf *sbsdf, const __global uint *rec_voxel,
                              const __global uint *vox_off, const __global uint *n_oct, const __global uint *wo_oct,
                              const __global uint *q_voxel, const __global uint *q_noct, const __global uint *q_wooct,
@@ -479,16 +462,20 @@ __kernel void gb_gbgi_gather(const __global uint *slist, const __global uint *fi
                              const __global uint *p_node, const __global float4 *l, const __global float4 *g,
                              const __global float *pos, const __global uint *mat, const __global float *q_pos,
                              const __global uint *q_mat, const __global ulong *vkeys, const __global ulong *vtable,
-                             const __global uint *vslot_ids, __global float4 *out, uint count, uint vmask,
-                             gb_gbgi_params p)
+                             const __global uint *vslot_ids, __global float4 *out, uint vmask, gb_gbgi_params p)
 {
-    uint t = get_global_id(0);
-    if (t >= count)
+    uint j = get_global_id(0);
+    if (j >= p.num_samples)
         return;
-    uint j = slist[t];
     uint r = first[j], q = r & ~GB_SAMPLE_QUERY;
+    if (r == GB_ID_NONE)
+        return;
     int query = (r & GB_SAMPLE_QUERY) != 0u;
     uint v = query ? q_voxel[q] : rec_voxel[r];
+    if (v == GB_ID_NONE) {
+        out[j] = (float4)(0.0f, 0.0f, 0.0f, 1.0f);
+        return;
+    }
     gb_vec3 nx = gb_oct_decode(query ? q_noct[q] : n_oct[r]);
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);

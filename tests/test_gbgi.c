@@ -689,10 +689,46 @@ static void test_gbgi_device_matches_host(void **state)
 }
 #endif
 
+/* --emit-rays: gbgi estimates the emission its camera rays see directly as pt does, with the
+ * same rays (gb_emission_rays, the same jitter sequences): camera rays only (max depth 1), a
+ * light square whose outline crosses pixels, 6 spp with 5 rays each, the two images agree to
+ * float rounding (the films add their passes in another order). */
+static void test_gbgi_emit_rays_as_pt(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = gb_sb_new();
+    uint32_t light_m = gb_sb_add_material(s, gb_sb_lambert(0, 0, 0, 4, 2, 1, 0));
+    const float l0[3] = {-0.4f, -0.3f, -2}, l1[3] = {0.5f, -0.35f, -2.3f}, l2[3] = {0.45f, 0.4f, -2.1f},
+                l3[3] = {-0.35f, 0.3f, -1.9f};
+    gb_sb_quad(s, l0, l1, l2, l3, light_m);
+    const float cam[3] = {0, 0, 0}, fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0};
+    gb_sb_camera(s, cam, fwd, up, 0.6f);
+    gb_sb_finish(s);
+    gb_render_opts o;
+    base_opts(&o, 12, 10, 6, 1, 17);
+    o.emit_rays = 5;
+    gb_gbgi_opts g;
+    gbgi_defaults(&g);
+    float *a = render(s, &o, NULL, NULL), *b = render(s, &o, &g, NULL);
+    double worst = 0.0, sum = 0.0;
+    for (int i = 0; i < 3 * 12 * 10; i++) {
+        double d = fabs((double)a[i] - b[i]);
+        worst = d > worst ? d : worst;
+        sum += a[i];
+    }
+    printf("emit rays: pt and gbgi differ by at most %.3g (image sum %.4g)\n", worst, sum);
+    assert_true(sum > 0.0);
+    assert_true(worst <= 1e-5);
+    free(a);
+    free(b);
+    gb_sb_free(s);
+}
+
 int main(void)
 {
     gb_log_set_level(GB_LOG_WARN);
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gbgi_emit_rays_as_pt),
         cmocka_unit_test(test_gbgi_furnace_rho_09),
         cmocka_unit_test(test_gbgi_furnace_rho_099),
         cmocka_unit_test(test_gbgi_cornell_beats_pt_at_equal_spp),

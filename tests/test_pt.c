@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/log.h"
@@ -22,8 +23,8 @@ typedef struct image_mean {
     double stderr_[3]; /* standard error of the mean over pixels */
 } image_mean;
 
-static void render(const gb_scene *s, int w, int h, uint32_t spp, int depth, int threads, uint64_t seed,
-                   gb_film *film)
+static void render_er(const gb_scene *s, int w, int h, uint32_t spp, int depth, int threads, uint64_t seed,
+                      uint32_t emit_rays, gb_film *film)
 {
     gb_tracer *tr = NULL;
     assert_int_equal(gb_tracer_create(s, &tr), GB_OK);
@@ -35,12 +36,19 @@ static void render(const gb_scene *s, int w, int h, uint32_t spp, int depth, int
     o.threads = threads;
     o.seed = seed;
     o.quiet = 1;
+    o.emit_rays = emit_rays;
     assert_int_equal(gb_film_init(film, w, h), GB_OK);
     gb_render_stats st;
     assert_int_equal(gb_pt_render(tr, &o, film, &st), GB_OK);
     assert_int_equal(st.spp, spp);
     assert_int_equal(st.nonfinite, 0);
     gb_tracer_destroy(tr);
+}
+
+static void render(const gb_scene *s, int w, int h, uint32_t spp, int depth, int threads, uint64_t seed,
+                   gb_film *film)
+{
+    render_er(s, w, h, spp, depth, threads, seed, 0, film);
 }
 
 static image_mean film_mean(const gb_film *f)
@@ -204,6 +212,70 @@ static void test_pt_direct_square_light(void **state)
     gb_sb_free(s);
 }
 
+/* --emit-rays (gb_emission_rays): the emission seen directly, estimated with K camera rays per
+ * sample, is the same integral with less coverage noise. Camera rays only (max depth 1), so
+ * the image is exactly that emission: a light square seen at an angle, its outline crossing
+ * pixels. Over 8 seeds at 8 spp, K = 8 must agree with a 4096-spp K = 1 render within 4
+ * standard errors (pixel by pixel and on the mean) and its per-pixel variance, summed over the
+ * image, must be under a quarter of K = 1's (K times the rays; measured 0.05, since the extra
+ * rays are stratified too). */
+static void test_pt_emit_rays_same_mean_less_noise(void **state)
+{
+    (void)state;
+    gb_scene *s = gb_sb_new();
+    uint32_t light_m = gb_sb_add_material(s, gb_sb_lambert(0, 0, 0, 4, 2, 1, 0));
+    const float l0[3] = {-0.4f, -0.3f, -2}, l1[3] = {0.5f, -0.35f, -2.3f}, l2[3] = {0.45f, 0.4f, -2.1f},
+                l3[3] = {-0.35f, 0.3f, -1.9f};
+    gb_sb_quad(s, l0, l1, l2, l3, light_m);
+    const float cam[3] = {0, 0, 0}, fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0};
+    gb_sb_camera(s, cam, fwd, up, 0.6f);
+    gb_sb_finish(s);
+    const int w = 12, h = 12, seeds = 8;
+    const size_t n = (size_t)w * h;
+    gb_film ref;
+    render_er(s, w, h, 4096, 1, 2, 99, 1, &ref);
+    double var[2] = {0, 0}, worst_z = 0.0, mean_diff = 0.0, mean_se2 = 0.0;
+    for (int e = 0; e < 2; e++) {
+        double *m = calloc(n, sizeof(double)), *m2 = calloc(n, sizeof(double));
+        assert_non_null(m);
+        assert_non_null(m2);
+        for (int k = 0; k < seeds; k++) {
+            gb_film f;
+            render_er(s, w, h, 8, 1, 2, 1000 + (uint64_t)k, e ? 8u : 1u, &f);
+            for (size_t i = 0; i < n; i++) {
+                double v = f.sum[3 * i] / f.spp;
+                m[i] += v / seeds;
+                m2[i] += v * v / seeds;
+            }
+            gb_film_cleanup(&f);
+        }
+        for (size_t i = 0; i < n; i++) {
+            double vi = (m2[i] - m[i] * m[i]) * seeds / (seeds - 1.0);
+            vi = vi > 0.0 ? vi : 0.0;
+            var[e] += vi;
+            if (e == 1) {
+                double r = ref.sum[3 * i] / ref.spp;
+                /* The reference's own variance at 4096 spp: K = 1's per-sample variance / 4096. */
+                double se = sqrt(vi / seeds + 1e-12);
+                double z = fabs(m[i] - r) / (se + 1e-3 * r + 1e-6);
+                worst_z = z > worst_z ? z : worst_z;
+                mean_diff += (m[i] - r) / n;
+                mean_se2 += vi / seeds / ((double)n * n);
+            }
+        }
+        free(m);
+        free(m2);
+    }
+    printf("emit rays: summed pixel variance K=1 %.4g, K=8 %.4g (ratio %.3f); worst |z| %.2f, mean diff %.3g (se %.3g)\n",
+           var[0], var[1], var[1] / var[0], worst_z, mean_diff, sqrt(mean_se2));
+    assert_true(var[0] > 0.0);
+    assert_true(var[1] < 0.25 * var[0]);
+    assert_true(worst_z < 4.0);
+    assert_true(fabs(mean_diff) < 4.0 * sqrt(mean_se2) + 1e-4);
+    gb_film_cleanup(&ref);
+    gb_sb_free(s);
+}
+
 /* A small box with a light, rendered with 1 and 2 threads: the sums must be bit-identical. */
 static void test_pt_deterministic_across_threads(void **state)
 {
@@ -242,6 +314,7 @@ int main(void)
         cmocka_unit_test(test_pt_furnace_rho_095),
         cmocka_unit_test(test_pt_direct_square_light),
         cmocka_unit_test(test_pt_deterministic_across_threads),
+        cmocka_unit_test(test_pt_emit_rays_same_mean_less_noise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -81,8 +81,9 @@ static const char usage_text[] =
     "  --refs DIR            (default ~/.cache/gbgi/refs)\n"
     "  --out DIR             outputs: <scene>.json/.csv/.png, table.md, contact.png (default bench-converge)\n"
     "  --only LIST           comma-separated scene names to run\n"
-    "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --aa K, --voxel-filter F,\n"
-    "              --voxel-refine L, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n";
+    "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --aa K, --emit-rays K,\n"
+    "              --voxel-filter F, --voxel-refine L, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n"
+    "pt option:    --pt-emit-rays K (the pt runs' --emit-rays; default 1)\n";
 
 #define MAX_BUDGETS 24
 #define MAX_SEEDS 64
@@ -99,6 +100,7 @@ typedef struct bench_args {
     long width, height, max_depth, threads, ref_spp, ref_parts;
     unsigned long long ref_seed;
     double time_cap;
+    long emit_rays, pt_emit_rays; /* 0: each integrator's default */
     gb_gbgi_opts g;
 } bench_args;
 
@@ -163,7 +165,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
 {
     enum { O_REF = 256, O_SEEDS, O_BUDGETS, O_JSON, O_CSV, O_PLOT, O_SHEET, O_WIDTH, O_HEIGHT, O_DEPTH, O_THREADS,
            O_TIMECAP, O_FORCE, O_QUIET, O_MAKEREF, O_REFSPP, O_REFPARTS, O_REFSEED, O_SUITE, O_SCENES, O_REFS, O_OUT, O_ONLY,
-           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_FILTER, O_REFINE };
+           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_EMIT, O_PT_EMIT, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"reference", required_argument, 0, O_REF},   {"seeds", required_argument, 0, O_SEEDS},
         {"budgets", required_argument, 0, O_BUDGETS}, {"json", required_argument, 0, O_JSON},
@@ -181,7 +183,8 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         {"near-specular", required_argument, 0, O_NEAR}, {"round-spp", required_argument, 0, O_ROUND_SPP},
         {"mem-budget", required_argument, 0, O_MEM},  {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"device", required_argument, 0, O_DEVICE},   {"graph-host", no_argument, 0, O_GRAPH_HOST},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA},
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
+        {"pt-emit-rays", required_argument, 0, O_PT_EMIT},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},                {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -210,6 +213,12 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         case O_BUDGETS:
             if (!parse_budgets(optarg, a->budgets, &a->nbudgets))
                 return usage_error("--budgets must be at most 24 ascending integers in [1, 1048576], not '%s'", optarg);
+            break;
+        case O_EMIT:
+        case O_PT_EMIT:
+            if (!gb_parse_long(optarg, 1, GB_EMIT_RAYS_MAX, &v))
+                return usage_error("--emit-rays and --pt-emit-rays must be integers in [1, 256], not '%s'", optarg);
+            *(c == O_EMIT ? &a->emit_rays : &a->pt_emit_rays) = v;
             break;
         case O_JSON: a->json = optarg; break;
         case O_CSV: a->csv = optarg; break;
@@ -365,6 +374,7 @@ static gb_status render_one(bench_ctx *c, int gbgi, uint32_t spp, uint64_t seed,
 {
     gb_render_opts o = c->o;
     o.spp = spp;
+    o.emit_rays = (uint32_t)(gbgi ? c->a->emit_rays : c->a->pt_emit_rays); /* 0: the integrator's default */
     o.seed = seed;
     gb_film film = {0};
     gb_render_stats rs = {0};
@@ -737,9 +747,9 @@ static gb_status write_json(const char *path, const bench_result *r, const bench
     fprintf(f, ",\n  \"device\": ");
     gb_json_string(f, r->device);
     fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": %g, \"gather\": %u, \"near_specular\": %g, \"round_spp\": %u, "
-               "\"rr_depth\": %u, \"aa\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"progressive\": %s, \"graph_host\": %s},\n",
+               "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"progressive\": %s, \"graph_host\": %s},\n",
             a->g.voxel_px, a->g.gather, a->g.near_specular, a->g.round_spp, a->g.rr_depth, a->g.aa,
-            a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
+            a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
     fprintf(f, "  \"runs\": {\n");
     json_points(f, "pt", r->pt, a->budgets, r->nb);
     fprintf(f, ",\n");
@@ -1284,8 +1294,8 @@ static gb_status suite_write(const bench_args *a, suite_acc *S, int final)
                 a->seeds);
         for (int i = 0; i < a->nbudgets; i++)
             fprintf(f, "%s%u", i ? "," : " ", a->budgets[i]);
-        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --voxel-filter %s --voxel-refine %u%s.\n\n", a->g.voxel_px,
-                a->g.gather, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? " --progressive" : "");
+        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s.\n\n",
+                a->g.voxel_px, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? " --progressive" : "");
         fprintf(f, "| scene | ratio @16 | ratio @64 | ratio @256 | gbgi bias²/MSE at equal time | notes |\n");
         fprintf(f, "|---|---|---|---|---|---|\n");
         for (int s = 0; s < S->count; s++)

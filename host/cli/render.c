@@ -39,6 +39,8 @@ static const char usage_text[] =
     "      --stats OUT.json   write render statistics as one JSON object\n"
     "      --quiet            no progress line or summary\n"
     "      --mode pt|gbgi     integrator (default gbgi)\n"
+    "      --emit-rays K      K camera rays per camera sample for the emission it sees directly, K-1\n"
+    "                         of them looking for nothing else (default: 4 for gbgi, 1 for pt)\n"
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default 2)\n"
     "      --gather M         at most M voxel samples per glossy pixel sample, 0 = all (default 8)\n"
@@ -64,7 +66,7 @@ typedef struct render_args {
     const char *out_exr;
     const char *out_png;
     const char *out_stats;
-    long spp, width, height, max_depth, threads, camera;
+    long spp, width, height, max_depth, threads, camera, emit_rays;
     double time_limit;
     uint64_t seed;
     int quiet;
@@ -79,7 +81,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -92,7 +94,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"round-spp", required_argument, 0, O_ROUND_SPP}, {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"near-specular", required_argument, 0, O_NEAR},
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -111,6 +113,10 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_PNG: a->out_png = optarg; break;
         case O_STATS: a->out_stats = optarg; break;
         case O_QUIET: a->quiet = 1; break;
+        case O_EMIT:
+            if (!gb_parse_long(optarg, 1, GB_EMIT_RAYS_MAX, &a->emit_rays))
+                return usage_error("--emit-rays must be an integer in [1, 256], not '%s'", optarg);
+            break;
         case O_SPP:
             if (!gb_parse_long(optarg, 1, 1L << 24, &a->spp))
                 return usage_error("--spp must be an integer in [1, 16777216], not '%s'", optarg);
@@ -265,6 +271,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     o.threads = a.threads > 0 ? (int)a.threads : omp_get_max_threads();
     o.camera = (int)a.camera;
     o.quiet = a.quiet;
+    o.emit_rays = (uint32_t)a.emit_rays; /* 0: the integrator's default */
     o.time_limit = a.time_limit;
     o.spp = a.spp > 0 ? (uint32_t)a.spp : (a.time_limit > 0.0 ? 0u : 64u);
     o.max_depth = a.max_depth > 0 ? (int)a.max_depth : (scene->max_depth > 0 ? scene->max_depth : 32);

@@ -86,13 +86,14 @@ static void add3(float *a, uint32_t i, gb_vec3 v)
 
 /* One camera path from its first hit h (t < 0: a miss) of the camera ray org + t·dir; rng has
  * drawn the pixel jitter. Appends the path's records to rec (row-local indices), returns its
- * first record (or GB_ID_NONE), chain throughput and first-vertex BSDF, and adds directly seen
- * emission to *pix. A query (camera-only sample) stops at its first record, which it writes
- * without light sample or continuation. */
+ * first record (or GB_ID_NONE), chain throughput and first-vertex BSDF; adds the emission of
+ * the camera ray's own hit to *emit and what else reaches the camera before the first record
+ * (emission through specular chains, their light samples) to *pix. A query (camera-only
+ * sample) stops at its first record, which it writes without light sample or continuation. */
 static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_rng rng,
                             gb_vec3 org, gb_vec3 dir, gb_ray_hit h, int query, gb_records *rec,
                             uint32_t *first_out, gb_vec3 *chain_out, gb_bsdf *bsdf_out, gb_vec3 *pix,
-                            uint64_t *rays)
+                            gb_vec3 *emit, uint64_t *rays)
 {
     gb_vec3 T = gb_v3s(1.0f);
     /* Throughput of the whole path so far, for the roulette at chain vertices. */
@@ -121,7 +122,9 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 w = last == LAST_RECORD ? gb_mis_balance(last_pdf, pl) : gb_mis_power(last_pdf, pl);
             }
             gb_vec3 c = gb_vec3_scale(gb_vec3_mul(T, Le), w);
-            if (prev == GB_ID_NONE)
+            if (depth == 1)
+                *emit = gb_vec3_add(*emit, c); /* T = 1, w = 1: the camera ray's own hit */
+            else if (prev == GB_ID_NONE)
                 *pix = gb_vec3_add(*pix, c);
             else
                 add3(rec->eb, prev, c);
@@ -306,6 +309,8 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
     gb_view_init(&view, &sc->cameras[o->camera], o->width, o->height);
     int H = o->height, W = o->width;
     uint32_t aa = g->aa ? g->aa : 1u;
+    /* Camera rays per camera sample for the directly seen emission (gb_emission_rays). */
+    uint32_t er = gb_emit_rays_for(tr, o, GB_GBGI_EMIT_RAYS);
     if ((uint64_t)W * (uint64_t)H * spp * aa >= GB_SAMPLE_QUERY)
         return gb_errorf(GB_NOMEM, "gbgi: too many pixel samples (%llu) in one round",
                          (unsigned long long)W * (unsigned long long)H * spp * aa);
@@ -376,10 +381,11 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
                     for (int i = 0; i < n && !e; i++) {
                         int x = x0 + i;
                         uint32_t j = (((uint32_t)y * W + x) * spp + s) * aa + k;
-                        gb_vec3 chain, pix = gb_v3s(0.0f);
+                        gb_vec3 chain, pix = gb_v3s(0.0f), emit = gb_v3s(0.0f);
                         e = trace_path(tr, o, g, rng[i], org[i], dir[i], hits[i], k > 0, k > 0 ? &qrow : &row,
-                                       &smp->first[j], &chain, &smp->bsdf[j], &pix, &r);
+                                       &smp->first[j], &chain, &smp->bsdf[j], &pix, &emit, &r);
                         set3(smp->chain, j, chain);
+                        pix = gb_vec3_add(pix, er > 1u ? gb_vec3_scale(emit, 1.0f / (float)er) : emit);
                         if (gb_vec3_is_finite(pix)) {
                             double *p = &sums[3 * ((size_t)y * W + x)];
                             p[0] += pix.x;
@@ -389,6 +395,9 @@ gb_status gb_gbgi_pass1(const gb_tracer *tr, const gb_render_opts *o, const gb_g
                             nonfinite_row++;
                         }
                     }
+                    if (er > 1u && !e)
+                        r += gb_emission_rays(tr, &view, o->seed, y, x0, n, (s_base + s) * aa + k, er,
+                                              &sums[3 * (size_t)y * W], &nonfinite_row);
                 }
             }
         }

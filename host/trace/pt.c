@@ -27,9 +27,10 @@ static float power_heuristic(float a, float b)
     return (a2 + b2) > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
-/* Continues a camera path from its first hit h (t < 0: a miss). DESIGN §2 conventions. */
+/* Continues a camera path from its first hit h (t < 0: a miss). DESIGN §2 conventions. The
+ * emission of the camera ray's own hit counts emit_scale times (1/er: gb_emission_rays). */
 static gb_vec3 trace_path(const gb_tracer *tr, int max_depth, gb_vec3 org, gb_vec3 dir, gb_ray_hit h, gb_rng *rng,
-                          uint64_t *rays)
+                          float emit_scale, uint64_t *rays)
 {
     gb_vec3 L = gb_v3s(0.0f), beta = gb_v3s(1.0f);
     float prev_pdf = 0.0f;
@@ -48,7 +49,7 @@ static gb_vec3 trace_path(const gb_tracer *tr, int max_depth, gb_vec3 org, gb_ve
                 float pl = gb_light_pdf_area(tr, s.tri, prev_p, s.p);
                 w = power_heuristic(prev_pdf, pl);
             }
-            L = gb_vec3_add(L, gb_vec3_scale(gb_vec3_mul(beta, Le), w));
+            L = gb_vec3_add(L, gb_vec3_scale(gb_vec3_mul(beta, Le), depth == 1 ? w * emit_scale : w));
         }
         if (depth >= max_depth)
             break;
@@ -120,15 +121,70 @@ gb_vec3 gb_pt_sample(const gb_tracer *tr, const gb_render_opts *opts, const void
     gb_vec3 dir = gb_view_ray_dir(v, (float)px + jx, (float)py + jy);
     (*rays)++;
     gb_ray_hit h = gb_tracer_intersect(tr, v->origin, dir, INFINITY);
-    return trace_path(tr, opts->max_depth, v->origin, dir, h, &rng, rays);
+    return trace_path(tr, opts->max_depth, v->origin, dir, h, &rng, 1.0f, rays);
+}
+
+uint64_t gb_emission_rays(const gb_tracer *tr, const void *view, uint64_t seed, int y, int x0, int n, uint32_t idx,
+                          uint32_t er, double *row_sums, uint64_t *nonfinite)
+{
+    const gb_view *v = view;
+    uint64_t eseed = gb_mix64(seed ^ 0x6a09e667f3bcc909ull);
+    double inv = 1.0 / (double)er;
+    for (uint32_t k = 1; k < er; k++) {
+        gb_vec3 org[16], dir[16];
+        gb_ray_hit hits[16];
+        _Alignas(64) int valid[16];
+        for (int i = 0; i < 16; i++) {
+            valid[i] = i < n ? -1 : 0;
+            org[i] = v->origin;
+            dir[i] = v->forward;
+            if (i < n) {
+                float jx, jy;
+                gb_pixel_jitter(eseed, (uint32_t)(y * v->width + x0 + i), idx * (er - 1u) + (k - 1u), &jx, &jy);
+                dir[i] = gb_view_ray_dir(v, (float)(x0 + i) + jx, (float)y + jy);
+            }
+        }
+        gb_tracer_intersect16(tr, valid, org, dir, hits);
+        for (int i = 0; i < n; i++) {
+            if (hits[i].t < 0.0f)
+                continue;
+            gb_vec3 Le = gb_emission_at(tr, hits[i].tri, hits[i].b1, hits[i].b2,
+                                        gb_vec3_load(tr->tri_ng, hits[i].tri), gb_vec3_neg(dir[i]));
+            if (!(gb_vec3_max_comp(Le) > 0.0f))
+                continue;
+            if (!gb_vec3_is_finite(Le)) {
+                (*nonfinite)++;
+                continue;
+            }
+            double *p = &row_sums[3 * (size_t)(x0 + i)];
+            p[0] += Le.x * inv;
+            p[1] += Le.y * inv;
+            p[2] += Le.z * inv;
+        }
+    }
+    return (uint64_t)(er - 1u) * (uint64_t)n;
+}
+
+uint32_t gb_emit_rays_for(const gb_tracer *tr, const gb_render_opts *o, uint32_t default_rays)
+{
+    uint32_t er = o->emit_rays ? o->emit_rays : default_rays;
+    if (er <= 1u)
+        return 1u;
+    const gb_scene *sc = tr->scene;
+    for (uint32_t m = 0; m < sc->num_materials; m++)
+        if (sc->materials[m].emissive[0] > 0.0f || sc->materials[m].emissive[1] > 0.0f ||
+            sc->materials[m].emissive[2] > 0.0f)
+            return er;
+    return 1u;
 }
 
 /* Renders samples [s0, s1) of every pixel of row y into sums (3 doubles per pixel of the row),
  * tracing camera rays as 16-wide Embree packets (coherent rays pay 3.6–4.4× there, see
  * DEPENDENCIES.md) and the rest of each path with single rays. */
 static void render_row(const gb_tracer *tr, const gb_render_opts *o, const gb_view *v, int y, uint32_t s0,
-                       uint32_t s1, double *sums, uint64_t *rays, uint64_t *nonfinite, int packets)
+                       uint32_t s1, double *sums, uint64_t *rays, uint64_t *nonfinite, int packets, uint32_t er)
 {
+    float emit_scale = er > 1u ? 1.0f / (float)er : 1.0f;
     for (uint32_t s = s0; s < s1; s++) {
         for (int x0 = 0; x0 < v->width; x0 += 16) {
             gb_rng rng[16];
@@ -155,7 +211,7 @@ static void render_row(const gb_tracer *tr, const gb_render_opts *o, const gb_vi
             }
             *rays += (uint64_t)n;
             for (int i = 0; i < n; i++) {
-                gb_vec3 L = trace_path(tr, o->max_depth, org[i], dir[i], hits[i], &rng[i], rays);
+                gb_vec3 L = trace_path(tr, o->max_depth, org[i], dir[i], hits[i], &rng[i], emit_scale, rays);
                 if (!gb_vec3_is_finite(L)) {
                     (*nonfinite)++;
                     continue;
@@ -165,6 +221,8 @@ static void render_row(const gb_tracer *tr, const gb_render_opts *o, const gb_vi
                 px[1] += L.y;
                 px[2] += L.z;
             }
+            if (er > 1u)
+                *rays += gb_emission_rays(tr, v, o->seed, y, x0, n, s, er, sums, nonfinite);
         }
     }
 }
@@ -187,6 +245,7 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
         if (e && *e == '1')
             packets = 0;
     }
+    uint32_t er = gb_emit_rays_for(tr, o, 1u);
     int threads = o->threads > 0 ? o->threads : omp_get_max_threads();
     gb_progress prog;
     gb_progress_init(&prog, "pt", o->quiet);
@@ -232,7 +291,7 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
             if (gb_interrupted())
                 continue;
             uint64_t rays = 0, nonfinite = 0;
-            render_row(tr, o, &view, y, s0, s1, &pass[(size_t)3 * y * o->width], &rays, &nonfinite, packets);
+            render_row(tr, o, &view, y, s0, s1, &pass[(size_t)3 * y * o->width], &rays, &nonfinite, packets, er);
             atomic_fetch_add(&rays_total, rays);
             atomic_fetch_add(&nonfinite_total, nonfinite);
             int r = atomic_fetch_add(&rows_done, 1) + 1;

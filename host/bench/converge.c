@@ -82,7 +82,7 @@ static const char usage_text[] =
     "  --out DIR             outputs: <scene>.json/.csv/.png, table.md, contact.png (default bench-converge)\n"
     "  --only LIST           comma-separated scene names to run\n"
     "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --aa K, --emit-rays K,\n"
-    "              --voxel-filter F, --voxel-refine L, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n"
+    "              --voxel-filter F, --voxel-refine L, --sharp-indirect, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n"
     "pt option:    --pt-emit-rays K (the pt runs' --emit-rays; default 1)\n";
 
 #define MAX_BUDGETS 24
@@ -165,7 +165,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
 {
     enum { O_REF = 256, O_SEEDS, O_BUDGETS, O_JSON, O_CSV, O_PLOT, O_SHEET, O_WIDTH, O_HEIGHT, O_DEPTH, O_THREADS,
            O_TIMECAP, O_FORCE, O_QUIET, O_MAKEREF, O_REFSPP, O_REFPARTS, O_REFSEED, O_SUITE, O_SCENES, O_REFS, O_OUT, O_ONLY,
-           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_EMIT, O_PT_EMIT, O_FILTER, O_REFINE };
+           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_EMIT, O_PT_EMIT, O_SHARP, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"reference", required_argument, 0, O_REF},   {"seeds", required_argument, 0, O_SEEDS},
         {"budgets", required_argument, 0, O_BUDGETS}, {"json", required_argument, 0, O_JSON},
@@ -184,7 +184,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         {"mem-budget", required_argument, 0, O_MEM},  {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"device", required_argument, 0, O_DEVICE},   {"graph-host", no_argument, 0, O_GRAPH_HOST},
         {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
-        {"pt-emit-rays", required_argument, 0, O_PT_EMIT},
+        {"pt-emit-rays", required_argument, 0, O_PT_EMIT}, {"sharp-indirect", no_argument, 0, O_SHARP},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},                {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -275,6 +275,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         case O_DEVICE:
         case O_RR_DEPTH:
         case O_AA:
+        case O_SHARP:
         case O_FILTER:
         case O_REFINE:
         case O_GRAPH_HOST: {
@@ -747,9 +748,10 @@ static gb_status write_json(const char *path, const bench_result *r, const bench
     fprintf(f, ",\n  \"device\": ");
     gb_json_string(f, r->device);
     fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": %g, \"gather\": %u, \"near_specular\": %g, \"round_spp\": %u, "
-               "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"progressive\": %s, \"graph_host\": %s},\n",
+               "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"sharp_indirect\": %s, \"progressive\": %s, \"graph_host\": %s},\n",
             a->g.voxel_px, a->g.gather, a->g.near_specular, a->g.round_spp, a->g.rr_depth, a->g.aa,
-            a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
+            a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? "true" : "false",
+            a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
     fprintf(f, "  \"runs\": {\n");
     json_points(f, "pt", r->pt, a->budgets, r->nb);
     fprintf(f, ",\n");
@@ -1294,8 +1296,9 @@ static gb_status suite_write(const bench_args *a, suite_acc *S, int final)
                 a->seeds);
         for (int i = 0; i < a->nbudgets; i++)
             fprintf(f, "%s%u", i ? "," : " ", a->budgets[i]);
-        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s.\n\n",
-                a->g.voxel_px, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.progressive ? " --progressive" : "");
+        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s%s.\n\n",
+                a->g.voxel_px, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? " --sharp-indirect" : "",
+                a->g.progressive ? " --progressive" : "");
         fprintf(f, "| scene | ratio @16 | ratio @64 | ratio @256 | gbgi bias²/MSE at equal time | notes |\n");
         fprintf(f, "|---|---|---|---|---|---|\n");
         for (int s = 0; s < S->count; s++)

@@ -54,6 +54,8 @@ static const char usage_text[] =
     "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE)\n"
     "      --graph-host       run the graph stages with the host reference instead of OpenCL\n"
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
+    "      --sharp-indirect   the indirect part of the irradiance vectors from the voxel alone, not its\n"
+    "                         3x3x3 neighbourhood\n"
     "      --voxel-filter F   irradiance at a pixel sample: tent (trilinear over the 8 voxels around it,\n"
     "                         default) or box (its own voxel's)\n"
     "      --voxel-refine L   a voxel whose records disagree about the light (lit on one side, dark\n"
@@ -81,7 +83,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -94,7 +96,8 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"round-spp", required_argument, 0, O_ROUND_SPP}, {"progressive", no_argument, 0, O_PROGRESSIVE},
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
-        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT}, {"near-specular", required_argument, 0, O_NEAR},
+        {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
+        {"sharp-indirect", no_argument, 0, O_SHARP}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -175,6 +178,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_FILTER:
         case O_REFINE:
         case O_GRAPH_HOST:
+        case O_SHARP:
         case O_EXACT_GATHER: {
             char msg[192];
             if (gb_parse_gbgi_option(opts[li].name, optarg, &a->g, msg, sizeof msg) < 0)

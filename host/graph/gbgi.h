@@ -26,6 +26,7 @@ typedef struct gb_gbgi_opts {
     int host_only;        /* run the graph stages with the host reference instead of OpenCL */
     int exact_gather;     /* Lambertian pixels gather sample by sample too (no irradiance vector) */
     int box_filter;       /* irradiance vectors of the sample's voxel alone (--voxel-filter box) */
+    int sharp_indirect;   /* their indirect part from the voxel's own records, not its 3×3×3 neighbourhood */
     uint32_t refine;      /* levels a voxel whose records disagree about the light is refined by */
 } gb_gbgi_opts;
 

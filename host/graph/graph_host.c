@@ -432,45 +432,6 @@ uint32_t gb_graph_transfer_host(gb_graph *gr, uint32_t max_slices)
     return slices;
 }
 
-/* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
- * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
- * g(n_v·ω) (gb_gbgi_irradiance in gbgi.cl). */
-static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr)
-{
-    float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
-    if (!g)
-        return NULL;
-    for (uint32_t v = 0; v < gr->num_voxels; v++) {
-        uint32_t a = gr->vox_rec_off[v], z = gr->vox_rec_off[v + 1];
-        gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
-        gb_vec3 nv = ld3(gr->vox_n, v);
-        int split = gb_bsdf_mostly_diffuse(&fb);
-        float acc[9] = {0};
-        for (uint32_t q = a; q < z; q++) {
-            uint32_t i = gr->vox_recs[q];
-            gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
-            gb_vec3 ll = ld3(rec->ll, i), in = ld3(rec->eb, i);
-            if (gr->rec_node[i] != GB_ID_NONE)
-                in = gb_vec3_add(in, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
-            in = gb_vec3_scale(in, rec->inv_qb[i]);
-            if (split) {
-                ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-                in = gb_vec3_scale(in, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
-            }
-            const float lc[3] = {ll.x, ll.y, ll.z}, ic[3] = {in.x, in.y, in.z};
-            for (int c = 0; c < 3; c++) {
-                acc[3 * c] += wl.x * lc[c] + wb.x * ic[c];
-                acc[3 * c + 1] += wl.y * lc[c] + wb.y * ic[c];
-                acc[3 * c + 2] += wl.z * lc[c] + wb.z * ic[c];
-            }
-        }
-        for (int k = 0; k < 9; k++)
-            g[10 * (size_t)v + k] = acc[k] / (float)(z - a);
-        g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
-    }
-    return g;
-}
-
 /* The voxels' keys in an open-addressing table of their ids, for lookups by key. */
 typedef struct vox_index {
     uint32_t *slot, mask;
@@ -506,6 +467,87 @@ static uint32_t vox_find(const vox_index *x, uint64_t k)
     while (x->slot[t] != GB_ID_NONE && x->keys[x->slot[t]] != k)
         t = (t + 1) & x->mask;
     return x->slot[t];
+}
+
+/* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
+ * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
+ * g(n_v·ω): the direct part (light samples, emission found by continuations) of the voxel's own
+ * records plus the indirect part (continuations times L) averaged over the records of its
+ * 3×3×3 neighbourhood (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), as
+ * gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. */
+static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, const vox_index *x,
+                                 uint32_t flags)
+{
+    float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
+    float *gi = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float)); /* 9 sums, the count */
+    float *lits = gb_calloc((size_t)gr->num_voxels + 1, sizeof(float)); /* records with a lit light sample */
+    if (!g || !gi || !lits) {
+        gb_free(g);
+        gb_free(gi);
+        gb_free(lits);
+        return NULL;
+    }
+    for (uint32_t v = 0; v < gr->num_voxels; v++) {
+        uint32_t a = gr->vox_rec_off[v], z = gr->vox_rec_off[v + 1];
+        gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
+        gb_vec3 nv = ld3(gr->vox_n, v);
+        int split = gb_bsdf_mostly_diffuse(&fb);
+        float acc[9] = {0}, ind_acc[9] = {0};
+        uint32_t lit = 0;
+        for (uint32_t q = a; q < z; q++) {
+            uint32_t i = gr->vox_recs[q];
+            gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
+            gb_vec3 ll = ld3(rec->ll, i), in = gb_vec3_scale(ld3(rec->eb, i), rec->inv_qb[i]), ind = gb_v3s(0.0f);
+            lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
+            if (gr->rec_node[i] != GB_ID_NONE)
+                ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
+            if (split) {
+                float wbw = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
+                ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
+                in = gb_vec3_scale(in, wbw);
+                ind = gb_vec3_scale(ind, wbw);
+            }
+            const float lc[3] = {ll.x, ll.y, ll.z}, ic[3] = {in.x, in.y, in.z}, dc[3] = {ind.x, ind.y, ind.z};
+            for (int c = 0; c < 3; c++) {
+                acc[3 * c] += wl.x * lc[c] + wb.x * ic[c];
+                acc[3 * c + 1] += wl.y * lc[c] + wb.y * ic[c];
+                acc[3 * c + 2] += wl.z * lc[c] + wb.z * ic[c];
+                ind_acc[3 * c] += wb.x * dc[c];
+                ind_acc[3 * c + 1] += wb.y * dc[c];
+                ind_acc[3 * c + 2] += wb.z * dc[c];
+            }
+        }
+        float inv_n = 1.0f / (float)(z - a);
+        for (int k = 0; k < 9; k++) {
+            g[10 * (size_t)v + k] = acc[k] * inv_n;
+            gi[10 * (size_t)v + k] = ind_acc[k];
+        }
+        g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
+        gi[10 * (size_t)v + 9] = (float)(z - a);
+        lits[v] = (float)lit;
+    }
+    for (uint32_t v = 0; v < gr->num_voxels; v++) {
+        float s[10] = {0};
+        if ((flags & GB_GBGI_SHARP_INDIRECT) || !x->slot) {
+            for (int k = 0; k < 10; k++)
+                s[k] = gi[10 * (size_t)v + k];
+        } else {
+            for (int c = 0; c < 27; c++) {
+                uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
+                if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != g[10 * (size_t)v + 9] ||
+                    !gb_gbgi_lit_agree(gi[10 * (size_t)v + 9], lits[v], gi[10 * (size_t)u + 9], lits[u]))
+                    continue;
+                for (int k = 0; k < 10; k++)
+                    s[k] += gi[10 * (size_t)u + k];
+            }
+        }
+        float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f;
+        for (int k = 0; k < 9; k++)
+            g[10 * (size_t)v + k] += s[k] * inv;
+    }
+    gb_free(gi);
+    gb_free(lits);
+    return g;
 }
 
 /* Voxel of each camera-only record (GB_ID_NONE when no record made it): its key looked up among
@@ -559,9 +601,9 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                               uint64_t seed, uint32_t samples_per_pixel, uint32_t aa, int exact, double *sums)
 {
     uint64_t nonfinite = 0;
-    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr);
     vox_index vx;
     int have_index = vox_index_build(&vx, gr);
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, &vx, grid.flags);
     uint32_t *qv = have_index && qrec && qrec->count ? query_voxels(qrec, &vx, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */

@@ -199,6 +199,34 @@ typedef struct gb_gbgi_params {
 /* gb_gbgi_params.flags */
 #define GB_GBGI_EXACT_GATHER 1u /* Lambertian pixels too gather sample by sample (no irradiance vector) */
 #define GB_GBGI_BOX_FILTER 2u   /* irradiance vectors from the sample's own voxel only (no tent filter) */
+#define GB_GBGI_SHARP_INDIRECT 4u /* the indirect part of the irradiance vectors from the voxel alone
+                                   * (no 3×3×3 neighbourhood: gb_gbgi_neighbour_key) */
+
+/* Key of the neighbour (dx, dy, dz) ∈ {−1, 0, 1}³ of voxel key k: the same level, normal bucket
+ * and material (GB_KEY_EMPTY beyond the key's range). The irradiance vectors' indirect part
+ * (light that arrived over more than one bounce, smooth in space) is averaged over the records
+ * of a voxel's 3×3×3 neighbourhood, the direct part stays the voxel's own. */
+/* Whether a neighbour (nu records, lu of them lit: gb_gbgi_record_lit) sees the light like the
+ * voxel itself (nv, lv): a 2×2 chi-square test of homogeneity at p = 0.01 (one degree of
+ * freedom, 6.63; thin_walls 96²/16 spp over four seeds: relMSE 5.4e-3 against 5.8e-3 at
+ * p = 10⁻³, 8.7e-3 without the test; bleeding unchanged). A neighbour across a thin occluder (the dark side of a partition next to its
+ * lit side, the partition on the cells' boundary so that no voxel straddles it) disagrees and
+ * lends its indirect light to nobody there. Counts are small integers in floats: the same
+ * arithmetic on the host and the device. */
+GB_FN int gb_gbgi_lit_agree(float nv, float lv, float nu, float lu)
+{
+    float n = nv + nu, l = lv + lu;
+    if (!(l > 0.0f) || !(l < n))
+        return 1;
+    float d = lv * nu - lu * nv;
+    return n * d * d <= 6.63f * (nv * nu) * (l * (n - l));
+}
+
+GB_FN gb_u64 gb_gbgi_neighbour_key(gb_u64 k, int dx, int dy, int dz)
+{
+    return gb_voxel_key_pack(gb_voxel_key_ix(k) + dx, gb_voxel_key_iy(k) + dy, gb_voxel_key_iz(k) + dz,
+                             gb_voxel_key_level(k), gb_voxel_key_bucket(k), gb_voxel_key_material(k));
+}
 
 /* The voxel grid coordinates of pos: its level and continuous cell coordinates c (the cell is
  * floor(c), its centre floor(c) + 0.5), refine levels finer than the camera distance asks for

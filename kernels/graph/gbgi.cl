@@ -350,17 +350,23 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
         part[get_group_id(0)] = scratch[0];
 }
 
-/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer: g[3v + c] = G_c. A
- * mostly diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample
- * by the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe
- * from it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l,
- * the voxel's normal, albedo, key and material. Writes: g. */
+/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer, in two parts: the
+ * direct one (light samples, and emission that continuations found) g[3v + c] = G_c, and the
+ * indirect one (continuations times the transfer's L) gi[3v + c] as a sum, with gi[3v].w the
+ * voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of its lit
+ * records (gb_gbgi_record_lit; gb_gbgi_smooth then adds the neighbourhood's mean to g). A mostly
+ * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
+ * the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe from
+ * it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l, the
+ * voxel's normal, albedo, key and material. Writes: g, gi. */
 __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global uint *p_wl, const __global float *p_ll,
                                  const __global uint *p_wb, const __global float *p_iqb,
                                  const __global half *p_ebtb, const __global uint *p_node,
                                  const __global float4 *l, const __global float *vox_n,
                                  const __global float *vox_alb, const __global ulong *vkeys,
-                                 const __global gb_material *materials, __global float4 *g, gb_gbgi_params p)
+                                 const __global gb_material *materials, const __global uint *vox_recs,
+                                 const __global float *ll_rec, const __global uint *mat_rec, __global float4 *g,
+                                 __global float4 *gi, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -375,28 +381,80 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     const int split = 0;
 #endif
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
+    gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f);
+    uint lit = 0;
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
-        gb_vec3 in = ld_eb(p_ebtb, q, p.eb_scale);
+        lit += gb_gbgi_record_lit(ll_rec, mat_rec, vox_recs[q], p.num_records);
+        gb_vec3 in = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
         uint node = p_node[q];
         if (node != GB_ID_NONE)
-            in = gb_vec3_add(in, gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)));
-        in = gb_vec3_scale(in, p_iqb[q]);
+            ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
 #ifndef GB_LAMBERT_ONLY
         if (split) {
+            float wbw = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-            in = gb_vec3_scale(in, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
+            in = gb_vec3_scale(in, wbw);
+            ind = gb_vec3_scale(ind, wbw);
         }
 #endif
         gr = gb_vec3_add(gr, gb_vec3_add(gb_vec3_scale(wl, ll.x), gb_vec3_scale(wb, in.x)));
         gg = gb_vec3_add(gg, gb_vec3_add(gb_vec3_scale(wl, ll.y), gb_vec3_scale(wb, in.y)));
         gbl = gb_vec3_add(gbl, gb_vec3_add(gb_vec3_scale(wl, ll.z), gb_vec3_scale(wb, in.z)));
+        ir = gb_vec3_add(ir, gb_vec3_scale(wb, ind.x));
+        ig = gb_vec3_add(ig, gb_vec3_scale(wb, ind.y));
+        ib = gb_vec3_add(ib, gb_vec3_scale(wb, ind.z));
     }
     float inv_n = 1.0f / (float)(z - a);
     g[3 * v] = (float4)(gr.x * inv_n, gr.y * inv_n, gr.z * inv_n, split ? 1.0f : 0.0f);
     g[3 * v + 1] = (float4)(gg.x, gg.y, gg.z, 0.0f) * inv_n;
     g[3 * v + 2] = (float4)(gbl.x, gbl.y, gbl.z, 0.0f) * inv_n;
+    gi[3 * v] = (float4)(ir.x, ir.y, ir.z, (float)(z - a));
+    gi[3 * v + 1] = (float4)(ig.x, ig.y, ig.z, split ? 1.0f : 0.0f);
+    gi[3 * v + 2] = (float4)(ib.x, ib.y, ib.z, (float)lit);
+}
+
+/* Adds the indirect part to the irradiance vectors, once per voxel: the mean over the records
+ * of its 3×3×3 neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split
+ * flag and see the light as it does (gb_gbgi_lit_agree), each weighing its record count, in a
+ * fixed order), or of the voxel alone with
+ * GB_GBGI_SHARP_INDIRECT. Reads: gi (sums, counts, split flags), the voxel table (vtable,
+ * vslot_ids; mask vmask) and vkeys. Writes: g[3v .. 3v + 2] of its own voxel only. */
+__kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, const __global ulong *vkeys,
+                             const __global ulong *vtable, const __global uint *vslot_ids, uint vmask,
+                             gb_gbgi_params p)
+{
+    uint v = get_global_id(0);
+    if (v >= p.num_voxels)
+        return;
+    float4 s0 = gi[3 * v], s1 = gi[3 * v + 1], s2 = gi[3 * v + 2];
+    float cnt = s0.w;
+    if (!(p.flags & GB_GBGI_SHARP_INDIRECT)) {
+        ulong k = vkeys[v];
+        float flag = gi[3 * v + 1].w, nv = gi[3 * v].w, lv = gi[3 * v + 2].w;
+        s0 = (float4)(0.0f);
+        s1 = s0;
+        s2 = s0;
+        cnt = 0.0f;
+        for (int c = 0; c < 27; c++) {
+            ulong nk = gb_gbgi_neighbour_key(k, c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1);
+            uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
+            uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
+            if (u == GB_ID_NONE || gi[3 * u + 1].w != flag || !gb_gbgi_lit_agree(nv, lv, gi[3 * u].w, gi[3 * u + 2].w))
+                continue;
+            s0 += gi[3 * u];
+            s1 += gi[3 * u + 1];
+            s2 += gi[3 * u + 2];
+        }
+        cnt = s0.w;
+    }
+    s2.w = 0.0f;
+    float inv = cnt > 0.0f ? 1.0f / cnt : 0.0f;
+    float4 g0 = g[3 * v], g1 = g[3 * v + 1], g2 = g[3 * v + 2];
+    g[3 * v] = (float4)(g0.x + s0.x * inv, g0.y + s0.y * inv, g0.z + s0.z * inv, g0.w);
+    g[3 * v + 1] = (float4)(g1.x + s1.x * inv, g1.y + s1.y * inv, g1.z + s1.z * inv, g1.w);
+    g[3 * v + 2] = (float4)(g2.x + s2.x * inv, g2.y + s2.y * inv, g2.z + s2.z * inv, g2.w);
 }
 
 /* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)

@@ -682,7 +682,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_GATHER], 0, CL_SUCCESS};
     ARGS(&a, b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
-         b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G],
+         b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G], b[B_GI],
          b[B_POS], b[B_MAT], nq ? b[B_QPOS] : b[B_POS], nq ? b[B_QMAT] : b[B_MAT], b[B_VKEYS], vh->table, vh->slot_ids, b[B_OUT]);
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);

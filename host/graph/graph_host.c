@@ -476,11 +476,11 @@ static uint32_t vox_find(const vox_index *x, uint64_t k)
  * 3×3×3 neighbourhood (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), as
  * gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. */
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, const vox_index *x,
-                                 uint32_t flags)
+                                 uint32_t flags, float **lits_out)
 {
     float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
     float *gi = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float)); /* 9 sums, the count */
-    float *lits = gb_calloc((size_t)gr->num_voxels + 1, sizeof(float)); /* records with a lit light sample */
+    float *lits = gb_calloc(2 * (size_t)gr->num_voxels + 2, sizeof(float)); /* records, lit records */
     if (!g || !gi || !lits) {
         gb_free(g);
         gb_free(gi);
@@ -524,7 +524,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         }
         g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
         gi[10 * (size_t)v + 9] = (float)(z - a);
-        lits[v] = (float)lit;
+        lits[2 * (size_t)v] = (float)(z - a);
+        lits[2 * (size_t)v + 1] = (float)lit;
     }
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
         float s[10] = {0};
@@ -535,7 +536,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             for (int c = 0; c < 27; c++) {
                 uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
                 if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != g[10 * (size_t)v + 9] ||
-                    !gb_gbgi_lit_agree(gi[10 * (size_t)v + 9], lits[v], gi[10 * (size_t)u + 9], lits[u]))
+                    !gb_gbgi_lit_agree(lits[2 * (size_t)v], lits[2 * (size_t)v + 1], lits[2 * (size_t)u],
+                                       lits[2 * (size_t)u + 1]))
                     continue;
                 for (int k = 0; k < 10; k++)
                     s[k] += gi[10 * (size_t)u + k];
@@ -546,7 +548,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             g[10 * (size_t)v + k] += s[k] * inv;
     }
     gb_free(gi);
-    gb_free(lits);
+    *lits_out = lits;
     return g;
 }
 
@@ -565,9 +567,10 @@ static uint32_t *query_voxels(const gb_records *qrec, const vox_index *x, gb_gbg
 }
 
 /* Irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners; as gb_gbgi_gather):
- * the voxels that exist and share v's split flag, weights renormalised. Box filter: v's own. */
-static void irradiance_at_pos(const vox_index *x, const float *g, const gb_gbgi_params *grid, gb_vec3 pos,
-                              gb_vec3 n, uint32_t mat, uint32_t v, float out[9])
+ * the voxels that exist, share v's split flag and see the light as v does (gb_gbgi_lit_agree;
+ * lits: records and lit records per voxel), weights renormalised. Box filter: v's own. */
+static void irradiance_at_pos(const vox_index *x, const float *g, const float *lits, const gb_gbgi_params *grid,
+                              gb_vec3 pos, gb_vec3 n, uint32_t mat, uint32_t v, float out[9])
 {
     const float *gv = &g[10 * (size_t)v];
     gb_u64 keys[8];
@@ -585,7 +588,8 @@ static void irradiance_at_pos(const vox_index *x, const float *g, const gb_gbgi_
     float acc[9] = {0}, wsum = 0.0f;
     for (int c = 0; c < 8; c++) {
         uint32_t u = vox_find(x, keys[c]);
-        if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != gv[9])
+        if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != gv[9] ||
+            !gb_gbgi_lit_agree(lits[2 * (size_t)v], lits[2 * (size_t)v + 1], lits[2 * (size_t)u], lits[2 * (size_t)u + 1]))
             continue;
         for (int k = 0; k < 9; k++)
             acc[k] += w[c] * g[10 * (size_t)u + k];
@@ -603,7 +607,8 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
     uint64_t nonfinite = 0;
     vox_index vx;
     int have_index = vox_index_build(&vx, gr);
-    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, &vx, grid.flags);
+    float *lits = NULL;
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, &vx, grid.flags, &lits);
     uint32_t *qv = have_index && qrec && qrec->count ? query_voxels(qrec, &vx, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
@@ -628,7 +633,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
             float gv[9] = {0};
             /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
             if (!exact && ((fx->flags & GB_BSDF_LAMBERT) || g[10 * (size_t)v + 9] != 0.0f))
-                irradiance_at_pos(&vx, g, &grid, xpos, nx, xmat, v, gv);
+                irradiance_at_pos(&vx, g, lits, &grid, xpos, nx, xmat, v, gv);
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
                 gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
@@ -684,5 +689,6 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
     gb_free(qv);
     gb_free(vx.slot);
     gb_free(g);
+    gb_free(lits);
     return nonfinite;
 }

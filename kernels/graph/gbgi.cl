@@ -458,9 +458,11 @@ __kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, cons
 }
 
 /* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)
- * over the voxels that exist and share v's split flag (g.w), renormalised; v's own under the box
- * filter. As irradiance_at_pos in graph_host.c. */
-GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *vkeys, const __global ulong *vtable,
+ * over the voxels that exist, share v's split flag (g.w) and see the light as v does
+ * (gb_gbgi_lit_agree on the counts in gi), renormalised; v's own under the box filter. As
+ * irradiance_at_pos in graph_host.c. */
+GB_FN void irradiance_filtered(const __global float4 *g, const __global float4 *gi, const __global ulong *vkeys,
+                               const __global ulong *vtable,
                                const __global uint *vslot_ids, uint vmask, const gb_gbgi_params *p, gb_vec3 pos,
                                gb_vec3 n, uint mat, uint v, gb_vec3 *g0, gb_vec3 *g1, gb_vec3 *g2)
 {
@@ -482,7 +484,8 @@ GB_FN void irradiance_filtered(const __global float4 *g, const __global ulong *v
     for (int c = 0; c < 8; c++) {
         uint slot = keys[c] == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, keys[c]);
         uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
-        if (u == GB_ID_NONE || g[3 * u].w != flag)
+        if (u == GB_ID_NONE || g[3 * u].w != flag ||
+            !gb_gbgi_lit_agree(gi[3 * v].w, gi[3 * v + 2].w, gi[3 * u].w, gi[3 * u + 2].w))
             continue;
         a0 = gb_vec3_add(a0, gb_vec3_scale(ld4(g, 3 * u), w[c]));
         a1 = gb_vec3_add(a1, gb_vec3_scale(ld4(g, 3 * u + 1), w[c]));
@@ -517,7 +520,7 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
                              const __global uint *q_voxel, const __global uint *q_noct, const __global uint *q_wooct,
                              const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                              const __global float *p_iqb, const __global half *p_ebtb,
-                             const __global uint *p_node, const __global float4 *l, const __global float4 *g,
+                             const __global uint *p_node, const __global float4 *l, const __global float4 *g, const __global float4 *gi,
                              const __global float *pos, const __global uint *mat, const __global float *q_pos,
                              const __global uint *q_mat, const __global ulong *vkeys, const __global ulong *vtable,
                              const __global uint *vslot_ids, __global float4 *out, uint vmask, gb_gbgi_params p)
@@ -540,7 +543,7 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
     gb_vec3 g0 = gb_v3s(0.0f), g1 = g0, g2 = g0;
     /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
     if (!(p.flags & GB_GBGI_EXACT_GATHER) && ((fx.flags & GB_BSDF_LAMBERT) || g[3 * v].w != 0.0f))
-        irradiance_filtered(g, vkeys, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
+        irradiance_filtered(g, gi, vkeys, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
                             (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK, v, &g0, &g1, &g2);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */

@@ -281,6 +281,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
 
 static gb_status append_records(gb_records *dst, const gb_records *src)
 {
+    if (src->count == 0)
+        return GB_OK; /* nothing to copy (a row without records may have no arrays at all) */
     gb_status st = records_reserve(dst, dst->count + src->count);
     if (st)
         return st;

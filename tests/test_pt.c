@@ -222,14 +222,7 @@ static void test_pt_direct_square_light(void **state)
 static void test_pt_emit_rays_same_mean_less_noise(void **state)
 {
     (void)state;
-    gb_scene *s = gb_sb_new();
-    uint32_t light_m = gb_sb_add_material(s, gb_sb_lambert(0, 0, 0, 4, 2, 1, 0));
-    const float l0[3] = {-0.4f, -0.3f, -2}, l1[3] = {0.5f, -0.35f, -2.3f}, l2[3] = {0.45f, 0.4f, -2.1f},
-                l3[3] = {-0.35f, 0.3f, -1.9f};
-    gb_sb_quad(s, l0, l1, l2, l3, light_m);
-    const float cam[3] = {0, 0, 0}, fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0};
-    gb_sb_camera(s, cam, fwd, up, 0.6f);
-    gb_sb_finish(s);
+    gb_scene *s = gb_sb_light_square_scene();
     const int w = 12, h = 12, seeds = 8;
     const size_t n = (size_t)w * h;
     gb_film ref;

@@ -30,4 +30,9 @@ void gb_sb_point_light(gb_scene *s, const float *pos, float r, float g, float b)
 /* Computes bounds; call after adding geometry. */
 void gb_sb_finish(gb_scene *s);
 
+/* A finished scene: a tilted light square (emission 4, 2, 1) in front of a camera at the origin
+ * looking down −z, its outline crossing pixels at any small resolution; nothing else. For the
+ * tests of the emission seen directly (--emit-rays). */
+gb_scene *gb_sb_light_square_scene(void);
+
 #endif

@@ -159,6 +159,36 @@ static void test_gltf_hierarchy_matrix_trs_mirror_instancing(void **st)
     gb_scene_free(s);
 }
 
+/* Primitives that share one vertex set (the suite's displaced sphere: 552 primitives with index
+ * lists of their own over one 51,894-vertex POSITION accessor, no NORMAL, so flat-shaded: three
+ * vertices per triangle; plus the room's 4 primitives with normals, 24 vertices): every
+ * triangle is there, each vertex set is checked once (checking it once per primitive took
+ * 0.4 s of a 0.55 s render). */
+static void test_gltf_primitives_share_vertices(void **st)
+{
+    (void)st;
+    gb_scene *s = load_ok("suite", "mesh_100k.glb");
+    assert_int_equal(s->num_triangles, 101580);
+    assert_int_equal(s->num_vertices, 3 * (101580 - 12) + 24);
+    for (uint32_t i = 0; i < 3 * s->num_triangles; i++)
+        assert_true(s->indices[i] < s->num_vertices);
+    assert_normals_match_winding(s);
+    gb_scene_free(s);
+    /* Two primitives over one POSITION/NORMAL/TEXCOORD_0 set in two nodes: 4 vertices per node,
+     * not per primitive, and each triangle on its node's copy. */
+    s = load_ok("test", "shared_vertices.gltf");
+    assert_int_equal(s->num_triangles, 4);
+    assert_int_equal(s->num_vertices, 8);
+    for (uint32_t t = 0; t < 4; t++) {
+        float z = s->positions[3 * s->indices[3 * t] + 2];
+        for (int k = 1; k < 3; k++)
+            NEAR(s->positions[3 * s->indices[3 * t + k] + 2], z, 0.0);
+    }
+    assert_true(find_vertex(s, 1, 1, -3) >= 0);
+    assert_normals_match_winding(s);
+    gb_scene_free(s);
+}
+
 static float srgb(float c)
 {
     return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
@@ -584,6 +614,7 @@ int main(void)
         cmocka_unit_test(test_gltf_index_u32_glb),
         cmocka_unit_test(test_gltf_non_indexed_flat_normals),
         cmocka_unit_test(test_gltf_hierarchy_matrix_trs_mirror_instancing),
+        cmocka_unit_test(test_gltf_primitives_share_vertices),
         cmocka_unit_test(test_gltf_textures_srgb_linear_and_samplers),
         cmocka_unit_test(test_gltf_external_image_file),
         cmocka_unit_test(test_gltf_16bit_png_and_quantized_attributes),

@@ -136,6 +136,16 @@ def make_test():
             scene_nodes=[0, 2, 3], materials=[emissive()])
     write_gltf(TEST, "hierarchy.gltf", d, b)
 
+    # Shared vertices: two primitives over the same POSITION/NORMAL/TEXCOORD_0 accessors, each
+    # with its own index list (one triangle of the quad each), in two nodes.
+    b = Buf()
+    prim = quad_primitive(b, U16, material=0, idx=QUAD_I[:3])
+    second = dict(prim, indices=b.indices(QUAD_I[3:], U16))
+    d = doc(b, [{"primitives": [prim, second]}],
+            [{"mesh": 0}, {"translation": [0, 0, -3], "mesh": 0}], scene_nodes=[0, 1],
+            materials=[emissive()])
+    write_gltf(TEST, "shared_vertices.gltf", d, b)
+
     # Textures: one 2x2 image used as sRGB (baseColor, emissive) and linear (metallicRoughness,
     # normal) through two samplers.
     img = png(2, 2, [[(128, 64, 255, 255), (0, 255, 0, 255)],

@@ -49,6 +49,7 @@
 // face normal (one warning), fails an empty scene and warns when nothing emits.
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -152,6 +153,12 @@ struct Ctx {
     std::vector<char> on_path;
     size_t instances = 0;
     size_t skipped_prims = 0;
+    // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0 accessors) with
+    // index lists of their own (a 100k-triangle mesh exported as 556 primitives over one
+    // 52k-vertex accessor): its values are checked once, and its transformed vertices pushed
+    // once per node, at vert_base (with the node's matrix, compared on reuse).
+    std::map<std::array<int, 3>, bool> checked_sets;
+    std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
     bool warned_ext_tex = false, warned_alpha = false;
     ~Ctx()
@@ -703,8 +710,10 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
             fail(gb_errorf(GB_GLTF, "%s: %s: TEXCOORD_0 has %zu elements but POSITION has %zu",
                            n, whob, T.count, nv));
     }
-    // Raw values must be finite (the element index is only known here).
-    for (size_t i = 0; i < nv; i++)
+    // Raw values must be finite (the element index is only known here), once per vertex set.
+    const std::array<int, 3> set_key = {a_pos, a_nrm, a_uv};
+    const bool checked = c.checked_sets.count(set_key) != 0;
+    for (size_t i = 0; i < nv && !checked; i++)
         for (int k = 0; k < 3; k++) {
             if (!std::isfinite(P.get(i, k)))
                 fail(gb_errorf(GB_GLTF, "%s: %s: POSITION element %zu is not finite (NaN or Inf)",
@@ -717,6 +726,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                                "%s: %s: TEXCOORD_0 element %zu is not finite (NaN or Inf)", n,
                                whob, i));
         }
+    c.checked_sets[set_key] = true;
     // Index list (local vertex numbers).
     std::vector<uint32_t> list;
     size_t ni_count = nv;
@@ -793,10 +803,18 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
     cofactor(M, C);
     double sgn = det < 0.0 ? -1.0 : 1.0;
     bool flip = det < 0.0;
-    check_vertex_room(c, a_nrm >= 0 ? nv : 3 * ntri, ntri);
     if (a_nrm >= 0) {
-        uint32_t base = uint32_t(c.pos.n / 3);
-        for (size_t i = 0; i < nv; i++) {
+        // Shared vertices: pushed once per (vertex set, node).
+        const std::array<int, 4> vkey = {a_pos, a_nrm, a_uv, ni};
+        std::array<double, 16> mkey;
+        std::copy(M.m, M.m + 16, mkey.begin());
+        auto found = c.vert_base.find(vkey);
+        bool reuse = found != c.vert_base.end() && found->second.first == mkey;
+        check_vertex_room(c, reuse ? 0 : nv, ntri);
+        uint32_t base = reuse ? found->second.second : uint32_t(c.pos.n / 3);
+        if (!reuse)
+            c.vert_base[vkey] = std::make_pair(mkey, base);
+        for (size_t i = 0; i < nv && !reuse; i++) {
             double p[3] = {P.get(i, 0), P.get(i, 1), P.get(i, 2)};
             push_position(c, M, p, who, i, ni);
             double q[3] = {N.get(i, 0), N.get(i, 1), N.get(i, 2)}, w[3];
@@ -819,6 +837,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
         }
     } else {
         // No NORMAL: flat shading, so every triangle gets its own three vertices.
+        check_vertex_room(c, 3 * ntri, ntri);
         for (size_t t = 0; t < ntri; t++) {
             uint32_t v3[3] = {list[3 * t], list[3 * t + 1], list[3 * t + 2]};
             if (flip)

@@ -418,8 +418,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
 /* Adds the indirect part to the irradiance vectors, once per voxel: the mean over the records
  * of its 3×3×3 neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split
  * flag and see the light as it does (gb_gbgi_lit_agree), each weighing its record count, in a
- * fixed order), or of the voxel alone with
- * GB_GBGI_SHARP_INDIRECT. Reads: gi (sums, counts, split flags), the voxel table (vtable,
+ * fixed order), or of the voxel alone with GB_GBGI_SHARP_INDIRECT. Reads: gi (sums, counts, split flags), the voxel table (vtable,
  * vslot_ids; mask vmask) and vkeys. Writes: g[3v .. 3v + 2] of its own voxel only. */
 __kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, const __global ulong *vkeys,
                              const __global ulong *vtable, const __global uint *vslot_ids, uint vmask,
@@ -436,7 +435,6 @@ __kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, cons
         s0 = (float4)(0.0f);
         s1 = s0;
         s2 = s0;
-        cnt = 0.0f;
         for (int c = 0; c < 27; c++) {
             ulong nk = gb_gbgi_neighbour_key(k, c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1);
             uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
@@ -449,7 +447,6 @@ __kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, cons
         }
         cnt = s0.w;
     }
-    s2.w = 0.0f;
     float inv = cnt > 0.0f ? 1.0f / cnt : 0.0f;
     float4 g0 = g[3 * v], g1 = g[3 * v + 1], g2 = g[3 * v + 2];
     g[3 * v] = (float4)(g0.x + s0.x * inv, g0.y + s0.y * inv, g0.z + s0.z * inv, g0.w);

@@ -154,8 +154,9 @@ static gb_scene *cornell(void)
 
 /* Lambertian Cornell box at 32×32: gbgi at 64 spp against pt at 64 spp, both against a
  * 1024-spp pt reference, summed over six seeds. "Well below" here means gbgi's relMSE is under
- * half of pt's (measured: 0.38 of it over six seeds against an 8192-spp reference; 0.49 at
- * 16 spp, 0.56 at 4). One seed is not enough: at low spp a single bright path that a voxel
+ * 0.4 of pt's (measured 0.27, host and device, since session 5's emission rays and neighbourhood
+ * average of the indirect light; 0.41 before them, when the bound was a half). One seed is not
+ * enough: at low spp a single bright path that a voxel
  * shares moves gbgi's relMSE by 3× from seed to seed. */
 static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
 {
@@ -186,7 +187,7 @@ static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
     }
     printf("cornell 64 spp: relMSE summed over %d seeds pt %.5f gbgi %.5f (ratio %.2f)\n", seeds, sum_pt, sum_gi,
            sum_gi / sum_pt);
-    assert_true(sum_gi < 0.5 * sum_pt);
+    assert_true(sum_gi < 0.4 * sum_pt);
     free(ref);
     gb_scene_free(s);
 }

@@ -57,6 +57,7 @@
 #include <cstring>
 #include <map>
 #include <new>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -154,10 +155,10 @@ struct Ctx {
     size_t instances = 0;
     size_t skipped_prims = 0;
     // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0 accessors) with
-    // index lists of their own (a 100k-triangle mesh exported as 556 primitives over one
-    // 52k-vertex accessor): its values are checked once, and its transformed vertices pushed
-    // once per node, at vert_base (with the node's matrix, compared on reuse).
-    std::map<std::array<int, 3>, bool> checked_sets;
+    // index lists of their own (the suite's 100k-triangle mesh: 552 primitives over one
+    // 52k-vertex POSITION accessor): its values are checked once, and its transformed vertices
+    // pushed once per node, at vert_base (with the node's matrix, compared on reuse).
+    std::set<std::array<int, 3>> checked_sets;
     std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
     bool warned_ext_tex = false, warned_alpha = false;
@@ -726,7 +727,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                                "%s: %s: TEXCOORD_0 element %zu is not finite (NaN or Inf)", n,
                                whob, i));
         }
-    c.checked_sets[set_key] = true;
+    c.checked_sets.insert(set_key);
     // Index list (local vertex numbers).
     std::vector<uint32_t> list;
     size_t ni_count = nv;

@@ -416,9 +416,11 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = mk(dev, b, B_KEYS, 8 * (size_t)n, NULL)) || (st = mk(dev, b, B_RECVOX, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_VKEYS, 8 * (size_t)n, NULL)))
         goto done;
-    if (p.refine && (st = mk(dev, b, B_ROCT, (size_t)n, NULL)))
+    /* Each record's octant and lit bit: the refinement test's counts, the irradiance vectors'
+     * lit test (gb_gbgi_lit_agree). */
+    if ((st = mk(dev, b, B_ROCT, (size_t)n, NULL)))
         goto done;
-    if ((st = launch_keys(dev, b, B_POS, B_NOCT, B_MAT, B_KEYS, B_LL, p.refine ? B_ROCT : -1, p)))
+    if ((st = launch_keys(dev, b, B_POS, B_NOCT, B_MAT, B_KEYS, B_LL, B_ROCT, p)))
         goto done;
     uint32_t kst = 0;
     if ((st = gb_cl_buffer_read(dev->ctx, b[B_STATUS], 4, &kst)))
@@ -662,7 +664,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_IRRADIANCE], 0, CL_SUCCESS};
     ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_VOXN],
-         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_LL], b[B_MAT], b[B_G], b[B_GI]);
+         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_G], b[B_GI]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))

@@ -354,19 +354,21 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
  * direct one (light samples, and emission that continuations found) g[3v + c] = G_c, and the
  * indirect one (continuations times the transfer's L) gi[3v + c] as a sum, with gi[3v].w the
  * voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of its lit
- * records (gb_gbgi_record_lit; gb_gbgi_smooth then adds the neighbourhood's mean to g). A mostly
+ * records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys; gb_gbgi_smooth then adds the
+ * neighbourhood's mean to g). A mostly
  * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
  * the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe from
  * it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l, the
- * voxel's normal, albedo, key and material. Writes: g, gi. */
+ * voxel's normal, albedo, key and material, and each record's oct through vox_recs. Writes: g,
+ * gi. */
 __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global uint *p_wl, const __global float *p_ll,
                                  const __global uint *p_wb, const __global float *p_iqb,
                                  const __global half *p_ebtb, const __global uint *p_node,
                                  const __global float4 *l, const __global float *vox_n,
                                  const __global float *vox_alb, const __global ulong *vkeys,
                                  const __global gb_material *materials, const __global uint *vox_recs,
-                                 const __global float *ll_rec, const __global uint *mat_rec, __global float4 *g,
-                                 __global float4 *gi, gb_gbgi_params p)
+                                 const __global uchar *oct, __global float4 *g, __global float4 *gi,
+                                 gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -386,7 +388,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
-        lit += gb_gbgi_record_lit(ll_rec, mat_rec, vox_recs[q], p.num_records);
+        lit += (oct[vox_recs[q]] >> 3) & 1u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
         gb_vec3 in = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
         uint node = p_node[q];
         if (node != GB_ID_NONE)

@@ -469,18 +469,27 @@ static uint32_t vox_find(const vox_index *x, uint64_t k)
     return x->slot[t];
 }
 
+/* Whether voxels v and u see the light alike (gb_gbgi_lit_agree): their record counts and lit
+ * record counts (lits, one per voxel). */
+static int voxels_see_alike(const gb_graph *gr, const float *lits, uint32_t v, uint32_t u)
+{
+    return gb_gbgi_lit_agree((float)(gr->vox_rec_off[v + 1] - gr->vox_rec_off[v]), lits[v],
+                             (float)(gr->vox_rec_off[u + 1] - gr->vox_rec_off[u]), lits[u]);
+}
+
 /* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
  * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
  * g(n_v·ω): the direct part (light samples, emission found by continuations) of the voxel's own
  * records plus the indirect part (continuations times L) averaged over the records of its
- * 3×3×3 neighbourhood (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), as
- * gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. */
+ * 3×3×3 neighbourhood that see the light alike (x: the voxel index; its own alone with
+ * GB_GBGI_SHARP_INDIRECT), as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out gets
+ * each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, const vox_index *x,
                                  uint32_t flags, float **lits_out)
 {
     float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
     float *gi = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float)); /* 9 sums, the count */
-    float *lits = gb_calloc(2 * (size_t)gr->num_voxels + 2, sizeof(float)); /* records, lit records */
+    float *lits = gb_calloc((size_t)gr->num_voxels + 1, sizeof(float)); /* lit records per voxel */
     if (!g || !gi || !lits) {
         gb_free(g);
         gb_free(gi);
@@ -524,8 +533,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         }
         g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
         gi[10 * (size_t)v + 9] = (float)(z - a);
-        lits[2 * (size_t)v] = (float)(z - a);
-        lits[2 * (size_t)v + 1] = (float)lit;
+        lits[v] = (float)lit;
     }
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
         float s[10] = {0};
@@ -536,8 +544,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             for (int c = 0; c < 27; c++) {
                 uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
                 if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != g[10 * (size_t)v + 9] ||
-                    !gb_gbgi_lit_agree(lits[2 * (size_t)v], lits[2 * (size_t)v + 1], lits[2 * (size_t)u],
-                                       lits[2 * (size_t)u + 1]))
+                    !voxels_see_alike(gr, lits, v, u))
                     continue;
                 for (int k = 0; k < 10; k++)
                     s[k] += gi[10 * (size_t)u + k];
@@ -568,9 +575,10 @@ static uint32_t *query_voxels(const gb_records *qrec, const vox_index *x, gb_gbg
 
 /* Irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners; as gb_gbgi_gather):
  * the voxels that exist, share v's split flag and see the light as v does (gb_gbgi_lit_agree;
- * lits: records and lit records per voxel), weights renormalised. Box filter: v's own. */
-static void irradiance_at_pos(const vox_index *x, const float *g, const float *lits, const gb_gbgi_params *grid,
-                              gb_vec3 pos, gb_vec3 n, uint32_t mat, uint32_t v, float out[9])
+ * lits: lit records per voxel), weights renormalised. Box filter: v's own. */
+static void irradiance_at_pos(const vox_index *x, const gb_graph *gr, const float *g, const float *lits,
+                              const gb_gbgi_params *grid, gb_vec3 pos, gb_vec3 n, uint32_t mat, uint32_t v,
+                              float out[9])
 {
     const float *gv = &g[10 * (size_t)v];
     gb_u64 keys[8];
@@ -589,7 +597,7 @@ static void irradiance_at_pos(const vox_index *x, const float *g, const float *l
     for (int c = 0; c < 8; c++) {
         uint32_t u = vox_find(x, keys[c]);
         if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != gv[9] ||
-            !gb_gbgi_lit_agree(lits[2 * (size_t)v], lits[2 * (size_t)v + 1], lits[2 * (size_t)u], lits[2 * (size_t)u + 1]))
+            !voxels_see_alike(gr, lits, v, u))
             continue;
         for (int k = 0; k < 9; k++)
             acc[k] += w[c] * g[10 * (size_t)u + k];
@@ -633,7 +641,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
             float gv[9] = {0};
             /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
             if (!exact && ((fx->flags & GB_BSDF_LAMBERT) || g[10 * (size_t)v + 9] != 0.0f))
-                irradiance_at_pos(&vx, g, lits, &grid, xpos, nx, xmat, v, gv);
+                irradiance_at_pos(&vx, gr, g, lits, &grid, xpos, nx, xmat, v, gv);
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
                 gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));

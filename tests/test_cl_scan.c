@@ -98,15 +98,65 @@ static void check_csr(gb_cl_context *ctx, gb_cl_graph *g, const uint32_t *seg, u
     gb_free(di);
 }
 
+/* The partition into buckets and the per-bucket counting sort (graph/csr.cl): inputs of many
+ * chunks and buckets, and the shapes that stress them (seg has room for 300007 ids). */
+static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg)
+{
+    const uint32_t n = 300007, ns = 150001;
+    /* Ids by first occurrence, as the voxel ids are: about two items per segment, 19 buckets
+     * over 147 chunks; some items without a segment. */
+    for (uint32_t i = 0; i < n; i++) {
+        uint64_t r = gb_mix64(i + 77u);
+        seg[i] = (r & 1u) ? (i / 2u) % ns : (uint32_t)((r >> 8) % ns);
+        if (r % 101u == 0)
+            seg[i] = GB_ID_NONE;
+    }
+    check_csr(ctx, g, seg, n, ns);
+    /* Most items in the first bucket: one bucket far over its cache-sized share. */
+    for (uint32_t i = 0; i < n; i++) {
+        uint64_t r = gb_mix64(i + 5u);
+        seg[i] = r % 10u ? (uint32_t)((r >> 8) % 100u) : (uint32_t)((r >> 8) % ns);
+    }
+    check_csr(ctx, g, seg, n, ns);
+    /* A single huge segment, the last one (its bucket also holds the "none" key). */
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = ns - 1u;
+    check_csr(ctx, g, seg, n, ns);
+    /* Every item without a segment. */
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = GB_ID_NONE;
+    check_csr(ctx, g, seg, n, ns);
+    /* Sorted and reversed ids; a power-of-two segment count, whose "none" key starts a bucket
+     * of its own. */
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = (uint32_t)((uint64_t)i * 65536u / n);
+    check_csr(ctx, g, seg, n, 65536);
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = (uint32_t)((uint64_t)(n - 1u - i) * ns / n);
+    check_csr(ctx, g, seg, n, ns);
+    /* One segment (a single bucket, sorted without the partition). */
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = gb_mix64(i) % 7u ? 0u : GB_ID_NONE;
+    check_csr(ctx, g, seg, n, 1);
+    /* Fewer items than one chunk over many sparse segments (several buckets, one chunk), and a
+     * few items over several chunks. */
+    for (uint32_t i = 0; i < n; i++)
+        seg[i] = (uint32_t)(gb_mix64(i + 9u) % 400009u);
+    check_csr(ctx, g, seg, 500, 400009);
+    check_csr(ctx, g, seg, 5000, 400009);
+}
+
 static void test_csr_build_matches_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
     const uint32_t n = 40009, ns = 3001;
-    uint32_t *seg = gb_malloc_array(n, 4);
+    uint32_t *seg = gb_malloc_array(300007, 4);
     assert_non_null(seg);
-    const size_t locals[] = {64, 8, 256};
-    for (int l = 0; l < 3; l++) {
+    /* The CSR kernels run in work-groups of one whatever the graph's local size: the results
+     * must not depend on it either way. */
+    const size_t locals[] = {64, 8, 256, 1};
+    for (int l = 0; l < 4; l++) {
         gb_cl_graph *g = NULL;
         assert_int_equal(gb_cl_graph_create(ctx, locals[l], NULL, &g), GB_OK);
         /* Random segments, some items without one. */
@@ -115,13 +165,14 @@ static void test_csr_build_matches_host(void **state)
             seg[i] = r % 23u == 0 ? GB_ID_NONE : (uint32_t)((r >> 8) % ns);
         }
         check_csr(ctx, g, seg, n, ns);
-        /* One huge segment (all records in one voxel: every item in one radix bucket) and empty segments. */
+        /* One huge segment (all records in one voxel: every item in one bucket) and empty segments. */
         for (uint32_t i = 0; i < n; i++)
             seg[i] = 17u;
         check_csr(ctx, g, seg, n, ns);
         /* Empty input, one item, one segment. */
         check_csr(ctx, g, seg, 0, ns);
         check_csr(ctx, g, seg, 1, 18);
+        check_csr_buckets(ctx, g, seg);
         gb_cl_graph_destroy(g);
     }
     gb_free(seg);
@@ -141,6 +192,23 @@ static void test_csr_build_rejects_bad_segment(void **state)
     gb_cl_buffer_release(ctx, &ib);
     gb_cl_buffer_release(ctx, &ob);
     gb_cl_buffer_release(ctx, &sb);
+    /* An id just out of range, and one far out, among many buckets (the partition's check). */
+    const uint32_t n = 100003, ns = 50001;
+    uint32_t *big = gb_malloc_array(n, 4);
+    assert_non_null(big);
+    for (uint32_t i = 0; i < n; i++)
+        big[i] = (uint32_t)(gb_mix64(i) % ns);
+    for (int c = 0; c < 2; c++) {
+        big[n / 3u] = c ? 0xfffffffeu : ns;
+        sb = upload(ctx, big, (size_t)n * 4u);
+        assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, ((size_t)ns + 1u) * 4u, NULL, &ob), GB_OK);
+        assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &ib), GB_OK);
+        assert_int_equal(gb_cl_csr_build(g, sb, n, ns, ob, ib, NULL), GB_RANGE);
+        gb_cl_buffer_release(ctx, &ib);
+        gb_cl_buffer_release(ctx, &ob);
+        gb_cl_buffer_release(ctx, &sb);
+    }
+    gb_free(big);
     gb_cl_graph_destroy(g);
 }
 

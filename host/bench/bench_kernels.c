@@ -319,7 +319,7 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     }
     uint32_t ne = 0;
     TRY(gb_cl_hash_compact(g, &eh, d_ekeys, d_eslot, n, d_eids, d_edense, &ne));
-    /* csr_build of records by voxel: the bytes of its radix passes (gb_cl_csr_bytes). */
+    /* csr_build of records by voxel: the bytes of its two passes (gb_cl_csr_bytes). */
     HOST_ALLOC(off, nv + 1u);
     HOST_ALLOC(fill, nv);
     HOST_ALLOC(items, n);

@@ -139,7 +139,8 @@ static void sort_segment(uint32_t *a, uint32_t m)
 {
     /* Shell sort: segments are short (a few records per voxel); longer ones are rare in the
      * benchmark's data, and the gaps keep them fast enough. (The device builds its CSR by a
-     * radix sort instead, graph/csr.cl; this is the counting sort a plain C version would use.) */
+     * bucket partition and per-bucket counting sort instead, graph/csr.cl; this is the counting
+     * sort a plain C version would use.) */
     static const uint32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
     for (int gi = 0; gi < 8; gi++) {
         uint32_t gap = gaps[gi];

@@ -13,7 +13,7 @@
  * per 4 KiB page on first touch: 17% of a small gbgi render (perf). Large buffers asked for with
  * GB_CL_MEM_HUGE are therefore allocated here, 2 MiB-aligned with transparent huge pages
  * requested (madvise), and handed to the device with CL_MEM_USE_HOST_PTR; the destructor
- * callback frees them. Not for every buffer: physically contiguous memory makes the radix
+ * callback frees them. Not for every buffer: physically contiguous memory made the former radix
  * scatter's 256 write streams, a power-of-two apart for uniform keys, fall into the same cache
  * sets (gbgi bench kernels: csr_build 36 → 9 M items/s). GBGI_HUGE_PAGES=0 turns it off. */
 #define HUGE_PAGE_BYTES ((size_t)2 << 20)

@@ -20,7 +20,7 @@ static const char *const program_names[P_COUNT] = {"graph/graph.cl"};
 
 enum {
     K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_FIRST, K_HASH_FLAG, K_HASH_ASSIGN, K_HASH_LOOKUP,
-    K_SCAN_REDUCE, K_SCAN_TILE, K_RADIX_HIST, K_RADIX_SCATTER, K_RADIX_OFFSETS, K_CSR_PERMUTE, K_SEGSUM,
+    K_SCAN_REDUCE, K_SCAN_TILE, K_CSR_PARTITION, K_CSR_BUCKET, K_CSR_PERMUTE, K_SEGSUM,
     K_TRANSFER, K_COUNT
 };
 static const struct {
@@ -30,11 +30,11 @@ static const struct {
     {P_HASH, "gb_hash_clear"},   {P_HASH, "gb_hash_insert"},   {P_HASH, "gb_edge_keys"},
     {P_HASH, "gb_hash_first"},   {P_HASH, "gb_hash_flag"},     {P_HASH, "gb_hash_assign"},
     {P_HASH, "gb_hash_lookup"},  {P_SCAN, "gb_scan_reduce"},   {P_SCAN, "gb_scan_tile"},
-    {P_CSR, "gb_radix_hist"},    {P_CSR, "gb_radix_scatter"},  {P_CSR, "gb_radix_offsets"},
+    {P_CSR, "gb_csr_partition"}, {P_CSR, "gb_csr_bucket"},
     {P_CSR, "gb_csr_permute"},   {P_SEGSUM, "gb_segmented_sum"}, {P_TRANSFER, "gb_transfer_sweep"},
 };
 
-enum { S_REC_SLOT, S_FLAGS, S_RADIX_KEYS0, S_RADIX_KEYS1, S_RADIX_VALS, S_RADIX_HIST, S_COUNT };
+enum { S_REC_SLOT, S_FLAGS, S_CSR_WORDS, S_CSR_STARTS, S_COUNT };
 
 struct gb_cl_graph {
     gb_cl_context *ctx;
@@ -427,48 +427,68 @@ fail:
     return st;
 }
 
-/* Sets the arguments of a radix kernel: buffers in order, then the parameters (and the status
- * word for hist and scatter). */
-static gb_status radix_args(gb_cl_graph *g, cl_kernel k, int nb, const cl_mem *b, gb_radix_params p, int status)
+/* Sets the arguments of a CSR kernel: buffers in order, then the parameters and the status
+ * word. */
+static gb_status csr_args(gb_cl_graph *g, cl_kernel k, int nb, const cl_mem *b, gb_csr_params p)
 {
     gb_status st = GB_OK;
     cl_uint i = 0;
     for (; i < (cl_uint)nb; i++)
         GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &b[i]), st, fail);
     GB_CL_TRY(clSetKernelArg(k, i++, sizeof p, &p), st, fail);
-    if (status)
-        GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &g->status), st, fail);
+    GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &g->status), st, fail);
 fail:
     return st;
 }
 
-/* The radix passes for n items and keys 0..num_segments ("none"): that many bits, in passes
- * of at most 8; chunks of up to 1024 items, so that the histograms (2^digit per chunk) stay a
- * fraction of the items while small inputs still give every compute unit chunks. */
-static void radix_plan(uint32_t n, uint32_t num_segments, uint32_t *passes, uint32_t *digit, uint32_t *chunk,
-                       uint32_t *tiles)
+/* Items a bucket should hold at most, on average, and the segments it may span: its keys and
+ * values in (8 B an item), its items out (4 B) and its counters (4 B a segment) then take
+ * under 1 MiB, inside one core's L2 cache on the CPUs measured (2 MiB) and most GPUs' L2. */
+#define CSR_BUCKET_ITEMS 32768u
+#define CSR_BUCKET_SEGMENTS (1u << 16)
+
+/* The plan for n items with sort keys 0..num_segments ("none" being num_segments): buckets of
+ * 2^shift keys, as wide as keeps a bucket's expected items (n / (num_segments + 1) per key)
+ * within CSR_BUCKET_ITEMS and its keys within CSR_BUCKET_SEGMENTS, wider where more than
+ * GB_CSR_MAX_BUCKETS buckets would be needed. The partition's chunks hold 2^chunk_bits items,
+ * at least 64 per bucket (and 1024), so that a bucket's pieces average 256 B and a chunk's words
+ * (at most 512 KiB) stay in cache while they are partitioned; fewer where a key in a bucket
+ * and an index in a chunk would not fit one word together. */
+static gb_csr_params csr_plan(uint32_t n, uint32_t num_segments)
 {
-    uint32_t bits = 1;
-    while (bits < 32 && (num_segments >> bits) != 0)
-        bits++;
-    *passes = (bits + GB_RADIX_MAX_BITS - 1u) / GB_RADIX_MAX_BITS;
-    *digit = (bits + *passes - 1u) / *passes;
-    uint32_t c = n / 256u;
-    *chunk = c < 256u ? 256u : c > 1024u ? 1024u : c;
-    *tiles = (uint32_t)(((uint64_t)n + *chunk - 1u) / *chunk);
+    gb_csr_params p = {n, num_segments, 0, 1, n, 1, GB_CSR_DIRECT, 0};
+    uint64_t keys = (uint64_t)num_segments + 1u;
+    while ((num_segments >> p.shift) != 0 && (2u << p.shift) <= CSR_BUCKET_SEGMENTS &&
+           ((uint64_t)n << (p.shift + 1u)) <= (uint64_t)CSR_BUCKET_ITEMS * keys)
+        p.shift++;
+    while ((num_segments >> p.shift) + 1u > GB_CSR_MAX_BUCKETS)
+        p.shift++;
+    p.buckets = (num_segments >> p.shift) + 1u;
+    if (p.buckets > 1u) {
+        p.chunk_bits = 10;
+        while ((1u << p.chunk_bits) < 64u * p.buckets && p.chunk_bits + p.shift < 32u)
+            p.chunk_bits++;
+        p.chunk = 1u << p.chunk_bits;
+        p.tiles = (uint32_t)(((uint64_t)n + p.chunk - 1u) / p.chunk);
+        p.flags = 0;
+    }
+    return p;
 }
 
 double gb_cl_csr_bytes(uint32_t n, uint32_t num_segments)
 {
-    uint32_t passes, digit, chunk, tiles;
-    radix_plan(n, num_segments, &passes, &digit, &chunk, &tiles);
-    double hist = (double)tiles * (double)(1u << digit);
-    /* Each pass: the histogram reads the keys (4 B) and writes its counts, the scan reads and
-     * writes them, the scatter reads keys and values (4 B on the first pass, values being the
-     * indices) and writes both (8 B). Then the offsets read the keys (the 4 B the first pass
-     * did not read) and write 4 B per segment. */
-    double per_pass = 4.0 * n + 4.0 * hist + 8.0 * hist + 8.0 * n + 8.0 * n;
-    return passes * per_pass + 4.0 * ((double)num_segments + 1.0);
+    gb_csr_params p = csr_plan(n, num_segments);
+    double offsets = 4.0 * ((double)num_segments + 1.0);
+    /* One bucket: the bucket sort reads the ids (4 B; its second read hits the cache) and
+     * writes the items (4 B) and the offsets. */
+    if (p.flags & GB_CSR_DIRECT)
+        return 8.0 * n + offsets;
+    /* The partition reads the ids (4 B; again the second read hits the cache) and writes a
+     * word per item (4 B) and its piece starts; the bucket sort reads the words (4 B) and two
+     * piece starts per bucket and chunk, and writes the items (4 B) and the offsets. Its
+     * counters and second read of the words stay in cache. */
+    double starts = 4.0 * (double)p.tiles * ((double)p.buckets + 1.0);
+    return 8.0 * n + starts + 4.0 * n + 2.0 * starts + 4.0 * n + offsets;
 }
 
 gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_segments, cl_mem offsets,
@@ -482,48 +502,29 @@ gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_s
         return gb_errorf(GB_RANGE, "csr: %u segments is more than the ids allow", num_segments);
     if (n == 0)
         return gb_cl_buffer_fill(g->ctx, offsets, &zero, sizeof zero, ((size_t)num_segments + 1u) * 4u);
-    uint32_t passes, digit, chunk, tiles;
-    radix_plan(n, num_segments, &passes, &digit, &chunk, &tiles);
-    size_t hist_n = (size_t)tiles << digit;
-    if (hist_n >= UINT32_MAX)
-        return gb_errorf(GB_RANGE, "csr: %u items need too many radix histograms", n);
-    cl_mem keys[2], vals_tmp, hist;
-    if ((st = scratch(g, S_RADIX_KEYS0, (size_t)n * 4u, &keys[0])) != GB_OK ||
-        (st = scratch(g, S_RADIX_KEYS1, (size_t)n * 4u, &keys[1])) != GB_OK ||
-        (st = scratch(g, S_RADIX_VALS, (size_t)n * 4u, &vals_tmp)) != GB_OK ||
-        (st = scratch(g, S_RADIX_HIST, hist_n * 4u, &hist)) != GB_OK || (st = reset_status(g)) != GB_OK)
+    gb_csr_params p = csr_plan(n, num_segments);
+    cl_mem words = seg, starts = seg;
+    if ((st = reset_status(g)) != GB_OK)
         return st;
-    cl_mem key_in = seg, val_in = seg;
-    for (uint32_t pass = 0; pass < passes; pass++) {
-        /* Values alternate so that the last pass writes them into items. */
-        cl_mem key_out = keys[pass & 1u], val_out = ((passes - 1u - pass) & 1u) ? vals_tmp : items;
-        /* passes · digit ≤ 32 (radix_plan), so every digit lies inside the key. */
-        gb_radix_params p = {n, num_segments, pass * digit, digit, chunk, tiles, pass == 0 ? GB_RADIX_FIRST : 0u, 0};
-        cl_kernel k = g->kernels[K_RADIX_HIST];
-        if ((st = radix_args(g, k, 2, (cl_mem[]){key_in, hist}, p, 1)) != GB_OK || (st = launch(g, k, tiles)) != GB_OK)
+    /* Both kernels are a serial loop per work-item: work-groups of one, so that a few chunks or
+     * buckets still spread over every compute unit (results do not depend on it). */
+    if (!(p.flags & GB_CSR_DIRECT)) {
+        if ((st = scratch(g, S_CSR_WORDS, (size_t)n * 4u, &words)) != GB_OK ||
+            (st = scratch(g, S_CSR_STARTS, (size_t)p.tiles * (p.buckets + 1u) * 4u, &starts)) != GB_OK)
+            return st;
+        cl_kernel k = g->kernels[K_CSR_PARTITION];
+        if ((st = csr_args(g, k, 3, (cl_mem[]){seg, starts, words}, p)) != GB_OK ||
+            (st = gb_cl_launch(g->ctx, k, p.tiles, 1)) != GB_OK)
             goto fail;
-        if (pass == 0) {
-            if ((st = read_status(g, &code)) != GB_OK)
-                goto fail;
-            if (code != GB_KERR_OK) {
-                st = gb_errorf(GB_RANGE, "csr: a segment id is not below %u", num_segments);
-                goto fail;
-            }
-        }
-        if ((st = gb_cl_scan(g, hist, hist, (uint32_t)((size_t)tiles << p.bits), NULL)) != GB_OK)
-            goto fail;
-        k = g->kernels[K_RADIX_SCATTER];
-        if ((st = radix_args(g, k, 5, (cl_mem[]){key_in, val_in, hist, key_out, val_out}, p, 1)) != GB_OK ||
-            (st = launch(g, k, tiles)) != GB_OK)
-            goto fail;
-        key_in = key_out;
-        val_in = val_out;
     }
-    gb_radix_params p = {n, num_segments, 0, 1, chunk, tiles, 0, 0};
-    cl_kernel k = g->kernels[K_RADIX_OFFSETS];
-    if ((st = radix_args(g, k, 2, (cl_mem[]){key_in, offsets}, p, 0)) != GB_OK ||
-        (st = launch(g, k, (size_t)n + 1u)) != GB_OK)
+    cl_kernel k = g->kernels[K_CSR_BUCKET];
+    if ((st = csr_args(g, k, 4, (cl_mem[]){starts, words, offsets, items}, p)) != GB_OK ||
+        (st = gb_cl_launch(g->ctx, k, p.buckets, 1)) != GB_OK || (st = read_status(g, &code)) != GB_OK)
         goto fail;
+    if (code != GB_KERR_OK) {
+        st = gb_errorf(GB_RANGE, "csr: a segment id is not below %u", num_segments);
+        goto fail;
+    }
     if (count) {
         uint32_t total = 0;
         GB_CL_TRY(clEnqueueReadBuffer(g->ctx->queue, offsets, CL_TRUE, (size_t)num_segments * 4u, 4u, &total, 0, NULL,

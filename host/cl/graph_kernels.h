@@ -28,7 +28,7 @@ void gb_cl_graph_destroy(gb_cl_graph *g);
 gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_program program, gb_cl_graph **out);
 
 /* Gives back the temporaries that the graph keeps between calls (the hash's slot list and flags,
- * the radix sort's buffers), e.g. before a retry with less memory (DESIGN §7). */
+ * the CSR build's buffers), e.g. before a retry with less memory (DESIGN §7). */
 void gb_cl_graph_release_scratch(gb_cl_graph *g);
 
 /* Seconds spent in gb_cl_graph_create's build, and how many of its programs (one) came from
@@ -95,8 +95,9 @@ gb_status gb_cl_scan(gb_cl_graph *g, cl_mem in, cl_mem out, uint32_t n, uint32_t
 gb_status gb_cl_csr_build(gb_cl_graph *g, cl_mem seg, uint32_t n, uint32_t num_segments, cl_mem offsets,
                           cl_mem items, uint32_t *count);
 
-/* Bytes that gb_cl_csr_build() moves through memory for n items and num_segments segments (its
- * radix passes, histograms, scans and offsets): what `gbgi bench kernels` divides by the time. */
+/* Bytes that gb_cl_csr_build() moves through memory for n items and num_segments segments (the
+ * partition's reads and writes, its piece starts, the bucket sort's reads and writes, the
+ * offsets): what `gbgi bench kernels` divides by the time. */
 double gb_cl_csr_bytes(uint32_t n, uint32_t num_segments);
 
 /* out[k * words + c] = in[items[k] * words + c] for k < n: reorders per-item arrays into CSR

@@ -10,8 +10,8 @@
 
 _Static_assert(sizeof(gb_graph_params) == 16, "gb_graph_params is one 16-byte row");
 _Static_assert(offsetof(gb_graph_params, num_channels) == 12, "gb_graph_params layout");
-_Static_assert(sizeof(gb_radix_params) == 32, "gb_radix_params is two 16-byte rows");
-_Static_assert(offsetof(gb_radix_params, chunk) == 16, "gb_radix_params row 1 starts at 16");
+_Static_assert(sizeof(gb_csr_params) == 32, "gb_csr_params is two 16-byte rows");
+_Static_assert(offsetof(gb_csr_params, chunk) == 16, "gb_csr_params row 1 starts at 16");
 _Static_assert(sizeof(gb_gbgi_params) == 96, "gb_gbgi_params is six 16-byte rows");
 _Static_assert(offsetof(gb_gbgi_params, num_records) == 32, "gb_gbgi_params row 2 starts at 32");
 _Static_assert(offsetof(gb_gbgi_params, flags) == 80, "gb_gbgi_params row 5 starts at 80");

@@ -29,21 +29,22 @@ typedef struct gb_graph_params {
     gb_u32 num_channels; /* floats per item in segmented sums; bins per voxel in the sweep */
 } gb_graph_params;       /* 16 bytes */
 
-/* CSR by a stable LSD radix sort of segment ids (graph/csr.cl): each work-item owns a chunk
- * of items and a private histogram of 2^bits digits; at most 8 bits a pass. */
-#define GB_RADIX_MAX_BITS 8u
-#define GB_RADIX_FIRST 1u /* flags: this pass reads the segment ids and makes the values */
+/* CSR by segment (graph/csr.cl): each work-item partitions a chunk of items stably into
+ * buckets of 2^shift consecutive segment ids (a private counter per bucket), then each
+ * bucket, small enough to stay in cache, is counting-sorted by one work-item. */
+#define GB_CSR_MAX_BUCKETS 2048u
+#define GB_CSR_DIRECT 1u /* flags: one bucket; the bucket sort reads the segment ids itself */
 
-/* Parameters of one radix-sort pass, passed by value. */
-typedef struct gb_radix_params {
+/* Parameters of the CSR kernels, passed by value. */
+typedef struct gb_csr_params {
     gb_u32 n;            /* items */
     gb_u32 num_segments; /* valid segment ids are 0..num_segments-1; "none" sorts as num_segments */
-    gb_u32 shift;        /* the digit's lowest bit */
-    gb_u32 bits;         /* the digit's width, 1..GB_RADIX_MAX_BITS */
-    gb_u32 chunk;        /* items per work-item */
-    gb_u32 tiles;        /* work-items: ceil(n / chunk) */
-    gb_u32 flags;        /* GB_RADIX_FIRST */
-    gb_u32 pad;
-} gb_radix_params;       /* 32 bytes */
+    gb_u32 shift;        /* the bucket of sort key k is k >> shift */
+    gb_u32 buckets;      /* (num_segments >> shift) + 1, at most GB_CSR_MAX_BUCKETS */
+    gb_u32 chunk;        /* items per work-item of the partition: 2^chunk_bits */
+    gb_u32 tiles;        /* its work-items: ceil(n / chunk) */
+    gb_u32 flags;        /* GB_CSR_DIRECT */
+    gb_u32 chunk_bits;   /* shift + chunk_bits <= 32: key in bucket and index in chunk share a word */
+} gb_csr_params;         /* 32 bytes */
 
 #endif

@@ -14,9 +14,9 @@
 #define GB_LAYOUT_LIST(S, F)                                                                     \
     S(gb_graph_params) F(gb_graph_params, n) F(gb_graph_params, mask)                           \
     F(gb_graph_params, num_segments) F(gb_graph_params, num_channels)                            \
-    S(gb_radix_params) F(gb_radix_params, n) F(gb_radix_params, num_segments)                    \
-    F(gb_radix_params, shift) F(gb_radix_params, bits) F(gb_radix_params, chunk)                 \
-    F(gb_radix_params, tiles) F(gb_radix_params, flags) F(gb_radix_params, pad)                  \
+    S(gb_csr_params) F(gb_csr_params, n) F(gb_csr_params, num_segments)                          \
+    F(gb_csr_params, shift) F(gb_csr_params, buckets) F(gb_csr_params, chunk)                    \
+    F(gb_csr_params, tiles) F(gb_csr_params, flags) F(gb_csr_params, chunk_bits)                 \
     S(gb_gbgi_params) F(gb_gbgi_params, cam) F(gb_gbgi_params, h0) F(gb_gbgi_params, jitter)     \
     F(gb_gbgi_params, level_scale) F(gb_gbgi_params, num_records) F(gb_gbgi_params, num_edges)   \
     F(gb_gbgi_params, num_samples) F(gb_gbgi_params, num_materials) F(gb_gbgi_params, eb_scale)  \

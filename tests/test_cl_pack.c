@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
@@ -184,6 +185,25 @@ static void test_refine_test_level_and_power(void **state)
     assert_true(gb_gbgi_refine_test(big, big_lit));
 }
 
+/* gb_gbgi_refine_voxel: a voxel whose records are all lit through their continuations but
+ * directly lit on one side only (light through gaps) splits on the direct counts; one that
+ * agrees on both does not; the caller's arrays are left as they were. */
+static void test_refine_voxel_tests_direct_light_too(void **state)
+{
+    (void)state;
+    const gb_u32 cnt[8] = {0, 0, 0, 0, 60, 60, 60, 60}, lit[8] = {0, 0, 0, 0, 60, 60, 60, 60},
+                 direct[8] = {0, 0, 0, 0, 30, 0, 30, 0}, even[8] = {0, 0, 0, 0, 15, 15, 15, 15};
+    gb_u32 c[8], l[8], d[8];
+    memcpy(c, cnt, sizeof c);
+    memcpy(l, lit, sizeof l);
+    memcpy(d, direct, sizeof d);
+    assert_true(gb_gbgi_refine_voxel(c, l, d));
+    assert_memory_equal(c, cnt, sizeof c);
+    assert_memory_equal(l, lit, sizeof l);
+    assert_memory_equal(d, direct, sizeof d);
+    assert_false(gb_gbgi_refine_voxel(c, l, even));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -194,6 +214,7 @@ int main(void)
         cmocka_unit_test(test_hash_slot_spreads_neighbouring_voxels),
         cmocka_unit_test(test_tent_corners_interpolate_linear_fields),
         cmocka_unit_test(test_refine_test_level_and_power),
+        cmocka_unit_test(test_refine_voxel_tests_direct_light_too),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

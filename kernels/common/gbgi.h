@@ -309,7 +309,12 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
  * a chi-square test of homogeneity at p = 1e-4 (2 × K table, K the occupied octants, K − 1
  * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
  * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the
- * other, which one shared estimate would blur into a bright or dark seam. In integers only
+ * other, which one shared estimate would blur into a bright or dark seam. The same test also runs
+ * on direct[k], the records whose own light sample found the light (gb_gbgi_refine_voxel): where
+ * light arrives only through gaps (slats over a floor, a displaced mesh shadowing itself), lit
+ * records on both sides of a shadow edge, through their continuations, hide the difference
+ * (mesh_100k 96²/64 spp, four seeds: relMSE 7.7e-4 → 7.1e-4, bias² 3.9e-4 → 3.3e-4; the other
+ * suite scenes within ±3% but tiny_light +6%). In integers only
  * (counts above 2^15 scaled down by a shift, in place), so that host and device decide alike:
  *   χ² = Σ_k (N·m_k − n_k·M)² / (n_k·M·(N − M)) > crit  ⟺  16·Σ_k ⌊a_k²/n_k⌋ > crit16·M·(N − M). */
 #define GB_GBGI_REFINE_MIN 16u
@@ -355,6 +360,28 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
         sum += a * a / cnt[k];
     }
     return 16u * sum > crit16[used - 1] * M * (N - M);
+}
+
+/* Bit 4 of a record's refinement byte (gb_gbgi_keys; bits 0-2 octant, bit 3 lit): its own light
+ * sample found the light (Ll ≠ 0). */
+#define GB_OCT_DIRECT 16u
+
+/* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit) and
+ * directly lit ones (GB_OCT_DIRECT); either test splits it. The arrays are left as they were. */
+GB_FN int gb_gbgi_refine_voxel(const gb_u32 *cnt, const gb_u32 *lit, const gb_u32 *direct)
+{
+    gb_u32 c[8], l[8];
+    for (int k = 0; k < 8; k++) {
+        c[k] = cnt[k];
+        l[k] = lit[k];
+    }
+    if (gb_gbgi_refine_test(c, l))
+        return 1;
+    for (int k = 0; k < 8; k++) {
+        c[k] = cnt[k];
+        l[k] = direct[k];
+    }
+    return gb_gbgi_refine_test(c, l);
 }
 
 /* The tent (trilinear) filter of the irradiance vectors at pos: the 8 voxels of the same level,

@@ -82,23 +82,28 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     if (k == GB_KEY_EMPTY)
         atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_KEY_RANGE);
     keys[i] = k;
-    /* For the refinement test (oct not NULL): the record's octant, and bit 3 when it is lit. */
+    /* For the refinement test (oct not NULL): the record's octant, bit 3 when it is lit, bit 4
+     * (GB_OCT_DIRECT) when its own light sample is. */
     if (oct)
-        oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? 8u : 0u));
+        oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? 8u : 0u) |
+                         (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f ? GB_OCT_DIRECT : 0u));
 }
 
-/* Refinement counts (gb_gbgi_refine_test): per record, one more in its voxel's octant (low 32
- * bits) and, when it is lit, one more lit there (high 32 bits), one 64-bit integer atomic per
- * record, so the counts do not depend on the order. Reads: rec_voxel, oct (gb_gbgi_keys).
- * Writes: cnt[8v + k] (zeroed by the host). */
+/* Refinement counts (gb_gbgi_refine_voxel): per record, one more in its voxel's octant (low 32
+ * bits of cnt[16v + k]) and, when it is lit, one more lit there (high 32 bits), one 64-bit
+ * integer atomic per record, and one more directly lit (cnt[16v + 8 + k]) when it is, so the
+ * counts do not depend on the order. Reads: rec_voxel, oct (gb_gbgi_keys). Writes: cnt (zeroed
+ * by the host). */
 __kernel void gb_gbgi_refine_count(const __global uint *rec_voxel, const __global uchar *oct,
                                    __global ulong *cnt, gb_gbgi_params p)
 {
     uint i = get_global_id(0);
     if (i >= p.num_records)
         return;
-    uint o = oct[i];
-    atom_add(&cnt[8 * rec_voxel[i] + (o & 7u)], 1UL + ((ulong)(o >> 3) << 32));
+    uint o = oct[i], v = rec_voxel[i];
+    atom_add(&cnt[16 * v + (o & 7u)], 1UL + ((ulong)((o >> 3) & 1u) << 32));
+    if (o & GB_OCT_DIRECT)
+        atom_inc(&cnt[16 * v + 8 + (o & 7u)]);
 }
 
 /* The test per voxel: split[v] = 1 when its octants disagree; status[0] counts such voxels.
@@ -109,13 +114,14 @@ __kernel void gb_gbgi_refine_flags(const __global ulong *cnt, __global uchar *sp
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
         return;
-    uint c[8], l[8];
+    uint c[8], l[8], d[8];
     for (int k = 0; k < 8; k++) {
-        ulong x = cnt[8 * v + k];
+        ulong x = cnt[16 * v + k];
         c[k] = (uint)x;
         l[k] = (uint)(x >> 32);
+        d[k] = (uint)cnt[16 * v + 8 + k];
     }
-    int s = gb_gbgi_refine_test(c, l);
+    int s = gb_gbgi_refine_voxel(c, l, d);
     split[v] = (uchar)s;
     if (s)
         atomic_inc(status);

@@ -143,7 +143,8 @@ static void test_tent_corners_interpolate_linear_fields(void **state)
 }
 
 /* The refinement test (gb_gbgi_refine_test): over 20000 voxels of 100 records whose octants
- * share one lit probability (0.3) it splits about 1e-4 of them (its level; ≤ 10 allowed), while
+ * share one lit probability (0.3) it splits about 0.01 of them (its level, 200 expected, binomial
+ * sd 14; 130..270 allowed, so that a wrong quantile table fails), while
  * voxels of 128 records lit on one side (four octants at 0.9, four at 0.1) split nearly always
  * (≥ 99%); too few records, all lit or none lit never split. */
 static void test_refine_test_level_and_power(void **state)
@@ -170,7 +171,7 @@ static void test_refine_test_level_and_power(void **state)
         true_splits += gb_gbgi_refine_test(c, l);
     }
     printf("refine test: %d of 20000 homogeneous voxels split, %d of 2000 half-lit ones\n", false_splits, true_splits);
-    assert_true(false_splits <= 10);
+    assert_true(false_splits >= 130 && false_splits <= 270);
     assert_true(true_splits >= 1980);
     gb_u32 few[8] = {3, 3, 3, 3, 0, 0, 0, 0}, few_lit[8] = {3, 3, 0, 0, 0, 0, 0, 0};
     assert_false(gb_gbgi_refine_test(few, few_lit)); /* 12 records: below GB_GBGI_REFINE_MIN */

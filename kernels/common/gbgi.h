@@ -306,8 +306,13 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
  * or, failing that, its continuation's next record's, so that surfaces lit only indirectly, as
  * a ceiling next to a lit room, separate too) in each of its 8 octants
  * (gb_gbgi_voxel_key_octant); refine when the lit fraction differs between the octants by
- * a chi-square test of homogeneity at p = 1e-4 (2 × K table, K the occupied octants, K − 1
- * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
+ * a chi-square test of homogeneity at p = 0.01 (2 × K table, K the occupied octants, K − 1
+ * degrees of freedom), from GB_GBGI_REFINE_MIN records on. p = 0.01, not 1e-4: a partition
+ * inside one half of a voxel leaves the octants 44% and 28% lit (thin_walls), not significant
+ * at 1e-4; over the suite (96², equal time) p = 0.01 gives the same time ratios (mean @64 0.23
+ * against 0.22, @256 0.20 both) at a mean bias share of 0.10 against 0.13 (thin_walls 0.44
+ * against 0.58, mesh_100k 0.26 against 0.38); at equal spp it costs 5–12% more variance on the
+ * mirror, spot, glossy and dim-light scenes, which finer voxels bring. This is what a voxel straddling a
  * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the
  * other, which one shared estimate would blur into a bright or dark seam. The same test also runs
  * on direct[k], the records whose own light sample found the light (gb_gbgi_refine_voxel): where
@@ -330,8 +335,8 @@ GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *
 
 GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 {
-    /* χ² quantiles at p = 1e-4 for 1..7 degrees of freedom, × 16 and rounded. */
-    const gb_u64 crit16[8] = {0, 242, 295, 338, 376, 412, 446, 478};
+    /* χ² quantiles at p = 0.01 for 1..7 degrees of freedom, × 16 and rounded. */
+    const gb_u64 crit16[8] = {0, 106, 147, 181, 212, 241, 269, 296};
     gb_u64 total = 0;
     for (int k = 0; k < 8; k++)
         total += cnt[k];

@@ -110,7 +110,7 @@ static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid
         c[k]++;
         if (gb_gbgi_record_lit(rec->ll, rec->mat, i, n))
             c[8 + k]++;
-        if (rec->ll[3 * (size_t)i] + rec->ll[3 * (size_t)i + 1] + rec->ll[3 * (size_t)i + 2] > 0.0f)
+        if (gb_gbgi_record_direct(rec->ll, i))
             c[16 + k]++;
     }
     uint8_t *split = gb_malloc_array(nv ? nv : 1, 1);

@@ -307,30 +307,37 @@ GB_FN gb_u64 gb_gbgi_voxel_key(const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, 
  * a ceiling next to a lit room, separate too) in each of its 8 octants
  * (gb_gbgi_voxel_key_octant); refine when the lit fraction differs between the octants by
  * a chi-square test of homogeneity at p = 0.01 (2 × K table, K the occupied octants, K − 1
- * degrees of freedom), from GB_GBGI_REFINE_MIN records on. p = 0.01, not 1e-4: a partition
- * inside one half of a voxel leaves the octants 44% and 28% lit (thin_walls), not significant
- * at 1e-4; over the suite (96², equal time) p = 0.01 gives the same time ratios (mean @64 0.23
- * against 0.22, @256 0.20 both) at a mean bias share of 0.10 against 0.13 (thin_walls 0.44
- * against 0.58, mesh_100k 0.26 against 0.38); at equal spp it costs 5–12% more variance on the
- * mirror, spot, glossy and dim-light scenes, which finer voxels bring. This is what a voxel straddling a
+ * degrees of freedom), from GB_GBGI_REFINE_MIN records on. This is what a voxel straddling a
  * thin occluder or a sharp shadow edge looks like: lit records on one side, dark ones on the
- * other, which one shared estimate would blur into a bright or dark seam. The same test also runs
- * on direct[k], the records whose own light sample found the light (gb_gbgi_refine_voxel): where
- * light arrives only through gaps (slats over a floor, a displaced mesh shadowing itself), lit
- * records on both sides of a shadow edge, through their continuations, hide the difference
- * (mesh_100k 96²/64 spp, four seeds: relMSE 7.7e-4 → 7.1e-4, bias² 3.9e-4 → 3.3e-4; the other
- * suite scenes within ±3% but tiny_light +6%). In integers only
- * (counts above 2^15 scaled down by a shift, in place), so that host and device decide alike:
+ * other, which one shared estimate would blur into a bright or dark seam. The same test also
+ * runs on direct[k], the records whose own light sample found the light (gb_gbgi_record_direct,
+ * gb_gbgi_refine_voxel): where light arrives only through gaps (slats over a floor, a displaced
+ * mesh shadowing itself), lit records on both sides of a shadow edge, through their
+ * continuations, hide the difference (mesh_100k 96²/64 spp, four seeds: relMSE 7.7e-4 → 7.1e-4,
+ * bias² 3.9e-4 → 3.3e-4; the other suite scenes within ±3% but tiny_light +6%).
+ * p = 0.01, not 1e-4: a partition inside one half of a voxel leaves the octants 44% and 28% lit
+ * (thin_walls), not significant at 1e-4; over the suite (96², equal time) p = 0.01 gives the
+ * same time ratios (mean @64 0.23 against 0.22, @256 0.20 both) at a mean bias share of 0.10
+ * against 0.13 (thin_walls 0.44 against 0.58, mesh_100k 0.26 against 0.38); at equal spp the
+ * finer voxels cost 5–12% more variance on the mirror, spot, glossy and dim-light scenes.
+ * In integers only (counts above 2^15 scaled down by a shift, in place), so that host and
+ * device decide alike:
  *   χ² = Σ_k (N·m_k − n_k·M)² / (n_k·M·(N − M)) > crit  ⟺  16·Σ_k ⌊a_k²/n_k⌋ > crit16·M·(N − M). */
 #define GB_GBGI_REFINE_MIN 16u
+
+/* Whether record i's own light sample found the light (Ll ≠ 0). ll: 3 floats per record. */
+GB_FN int gb_gbgi_record_direct(const GB_GLOBAL float *ll, gb_u32 i)
+{
+    return ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f;
+}
 
 /* Whether record i of n is "lit" for the test: its light sample is (Ll ≠ 0), or its
  * continuation's next record's is. ll: 3 floats per record; mat: the records' material words. */
 GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *mat, gb_u32 i, gb_u32 n)
 {
-    if (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f)
+    if (gb_gbgi_record_direct(ll, i))
         return 1;
-    return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && ll[3 * i + 3] + ll[3 * i + 4] + ll[3 * i + 5] > 0.0f;
+    return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && gb_gbgi_record_direct(ll, i + 1u);
 }
 
 GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
@@ -368,7 +375,7 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 }
 
 /* Bit 4 of a record's refinement byte (gb_gbgi_keys; bits 0-2 octant, bit 3 lit): its own light
- * sample found the light (Ll ≠ 0). */
+ * sample found the light (gb_gbgi_record_direct). */
 #define GB_OCT_DIRECT 16u
 
 /* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit) and

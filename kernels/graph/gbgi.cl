@@ -86,7 +86,7 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
      * (GB_OCT_DIRECT) when its own light sample is. */
     if (oct)
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? 8u : 0u) |
-                         (ll[3 * i] + ll[3 * i + 1] + ll[3 * i + 2] > 0.0f ? GB_OCT_DIRECT : 0u));
+                         (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u));
 }
 
 /* Refinement counts (gb_gbgi_refine_voxel): per record, one more in its voxel's octant (low 32

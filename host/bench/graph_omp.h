@@ -5,8 +5,9 @@
 /* Plain C + OpenMP versions of the graph kernels, the host reference of `gbgi bench kernels`:
  * the same algorithms (64-bit CAS hash with linear probing, first-occurrence ids, ordered
  * segment sums, CSR sweep) on the same cores; the CSR is a counting sort with sorted segments
- * (the device's partitions into buckets and counting-sorts each: the same result). They assume valid input (the device
- * wrappers validate); tables are the caller's. Returns 0, or -1 when the table is full. */
+ * (the device's partitions into buckets and counting-sorts each: the same result). They assume
+ * valid input (the device wrappers validate); tables are the caller's. Returns 0, or -1 when
+ * the table is full. */
 #include <stdint.h>
 
 int gb_omp_hash_insert(uint64_t *table, uint32_t mask, const uint64_t *keys, uint32_t n, uint32_t *rec_slot);

@@ -439,9 +439,9 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
      * keys of finer voxels for their records, and the voxels are numbered again. */
     if (p.refine && nv) {
         uint32_t zeros[2] = {0, 0}, rstat[2] = {0, 0};
-        if ((st = mk(dev, b, B_RCNT, 128 * (size_t)nv, NULL)) || (st = mk(dev, b, B_RSPLIT, (size_t)nv, NULL)) ||
-            (st = mk(dev, b, B_RSTAT, 8, zeros)) ||
-            (st = gb_cl_buffer_fill(dev->ctx, b[B_RCNT], &zero, 4, 128 * (size_t)nv)))
+        size_t cnt_bytes = 16 * sizeof(uint64_t) * (size_t)nv; /* gb_gbgi_refine_count */
+        if ((st = mk(dev, b, B_RCNT, cnt_bytes, NULL)) || (st = mk(dev, b, B_RSPLIT, (size_t)nv, NULL)) ||
+            (st = mk(dev, b, B_RSTAT, 8, zeros)) || (st = gb_cl_buffer_fill(dev->ctx, b[B_RCNT], &zero, 4, cnt_bytes)))
             goto done;
         a = (arg_list){dev->k[K_REFINE_COUNT], 0, CL_SUCCESS};
         ARGS(&a, b[B_RECVOX], b[B_ROCT], b[B_RCNT]);

@@ -374,8 +374,10 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
     return 16u * sum > crit16[used - 1] * M * (N - M);
 }
 
-/* Bit 4 of a record's refinement byte (gb_gbgi_keys; bits 0-2 octant, bit 3 lit): its own light
- * sample found the light (gb_gbgi_record_direct). */
+/* A record's refinement byte (gb_gbgi_keys): bits 0-2 its octant in its voxel, GB_OCT_LIT when
+ * it is lit (gb_gbgi_record_lit), GB_OCT_DIRECT when its own light sample found the light
+ * (gb_gbgi_record_direct). */
+#define GB_OCT_LIT 8u
 #define GB_OCT_DIRECT 16u
 
 /* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit) and

@@ -85,7 +85,7 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     /* For the refinement test (oct not NULL): the record's octant, bit 3 when it is lit, bit 4
      * (GB_OCT_DIRECT) when its own light sample is. */
     if (oct)
-        oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? 8u : 0u) |
+        oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
                          (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u));
 }
 
@@ -101,12 +101,13 @@ __kernel void gb_gbgi_refine_count(const __global uint *rec_voxel, const __globa
     if (i >= p.num_records)
         return;
     uint o = oct[i], v = rec_voxel[i];
-    atom_add(&cnt[16 * v + (o & 7u)], 1UL + ((ulong)((o >> 3) & 1u) << 32));
+    atom_add(&cnt[16 * v + (o & 7u)], 1UL + ((ulong)((o & GB_OCT_LIT) != 0u) << 32));
     if (o & GB_OCT_DIRECT)
         atom_inc(&cnt[16 * v + 8 + (o & 7u)]);
 }
 
-/* The test per voxel: split[v] = 1 when its octants disagree; status[0] counts such voxels.
+/* The test per voxel (gb_gbgi_refine_voxel): split[v] = 1 when its octants disagree; status[0]
+ * counts such voxels.
  * Reads: cnt. Writes: split[0..num_voxels), status[0]. */
 __kernel void gb_gbgi_refine_flags(const __global ulong *cnt, __global uchar *split, __global uint *status,
                                    gb_gbgi_params p)
@@ -394,7 +395,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
-        lit += (oct[vox_recs[q]] >> 3) & 1u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
+        lit += (oct[vox_recs[q]] & GB_OCT_LIT) != 0u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
         gb_vec3 in = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
         uint node = p_node[q];
         if (node != GB_ID_NONE)

@@ -145,6 +145,67 @@ static void test_gbgi_furnace_rho_099(void **state)
     gbgi_furnace(0.99f, 0.05);
 }
 
+/* A corrugated sheet: ridges along y of period `period` whose faces slope at +20° and −20°,
+ * the whole sheet turned 22.5° about y and 10° about x (so that both faces' normals fall in one
+ * normal bucket of the voxel key, DESIGN §4) and centred at `c`; 2·half wide and high. */
+static void corrugated_sheet(gb_scene *s, const float *c, float half, float period, uint32_t m)
+{
+    const float ay = 0.3927f, ax = 0.1745f, h = 0.5f * period * tanf(0.349f);
+    int n = (int)(2.0f * half / period);
+    for (int i = 0; i < 2 * n; i++) {
+        float x0 = -half + 0.5f * period * (float)i, x1 = x0 + 0.5f * period;
+        float z0 = (i % 2) ? h : 0.0f, z1 = (i % 2) ? 0.0f : h;
+        float q[4][3] = {{x0, -half, z0}, {x1, -half, z1}, {x1, half, z1}, {x0, half, z0}};
+        for (int k = 0; k < 4; k++) {
+            float x = q[k][0], y = q[k][1], z = q[k][2];
+            float xr = cosf(ay) * x + sinf(ay) * z, zr = -sinf(ay) * x + cosf(ay) * z; /* about y */
+            float yr = cosf(ax) * y - sinf(ax) * zr, zr2 = sinf(ax) * y + cosf(ax) * zr; /* about x */
+            q[k][0] = c[0] + xr;
+            q[k][1] = c[1] + yr;
+            q[k][2] = c[2] + zr2;
+        }
+        gb_sb_quad(s, q[0], q[1], q[2], q[3], m);
+    }
+}
+
+/* The closed furnace with a corrugated sheet (faces 40° apart, a period of a third of a voxel)
+ * filling the middle of the view: the radiance is still Le/(1 − ρ) everywhere, on both faces.
+ * Each voxel on the sheet holds records of both faces, so this tests the coverage of light
+ * samples, the records' own frames in the transfer and the turned, separately clamped indirect
+ * vectors (common/gbgi.h). Measured: 1.008; 0.852 with the plain average of irradiance
+ * vectors over differently facing records (session 6's build), 0.904 with the coverage, own
+ * frames and turned but world-direction indirect vectors. pt: 0.9996. Mean over the central
+ * 12×12 pixels (all on the sheet), 32 spp at 32²; the same tolerance as the furnace at
+ * ρ = 0.9 (2%). */
+static void test_gbgi_furnace_corrugated(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = gb_sb_new();
+    const float eye[3] = {0, 0, 0.9f}, fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0}, c[3] = {0, 0, -0.6f};
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(0.9f, 0.9f, 0.9f, 0.1f, 0.1f, 0.1f, 1));
+    gb_sb_box_inward(s, 1.0f, m);
+    corrugated_sheet(s, c, 0.8f, 0.05f, m);
+    gb_sb_camera(s, eye, fwd, up, 1.2f);
+    gb_sb_finish(s);
+    gb_render_opts o;
+    base_opts(&o, 32, 32, 32, 4000, 5);
+    gb_gbgi_opts g;
+    gbgi_defaults(&g);
+    g.round_spp = 32;
+    float *rgb = render(s, &o, &g, NULL);
+    double sum = 0.0;
+    for (int y = 10; y < 22; y++)
+        for (int x = 10; x < 22; x++)
+            for (int k = 0; k < 3; k++)
+                sum += rgb[3 * (32 * y + x) + k];
+    double mean = sum / (3.0 * 144), expect = 0.1 / (1.0 - 0.9);
+    printf("gbgi furnace, corrugated sheet: mean %.4f expect %.4f\n", mean, expect);
+    assert_true(all_finite(rgb, 32 * 32));
+    assert_true(fabs(mean / expect - 1.0) < 0.02);
+    free(rgb);
+    gb_sb_free(s);
+}
+
 static gb_scene *cornell(void)
 {
     gb_scene *s = NULL;
@@ -725,6 +786,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_emit_rays_as_pt),
         cmocka_unit_test(test_gbgi_furnace_rho_09),
         cmocka_unit_test(test_gbgi_furnace_rho_099),
+        cmocka_unit_test(test_gbgi_furnace_corrugated),
         cmocka_unit_test(test_gbgi_cornell_beats_pt_at_equal_spp),
         cmocka_unit_test(test_gbgi_camera_samples_lower_error),
         cmocka_unit_test(test_gbgi_split_gather_matches_exact),

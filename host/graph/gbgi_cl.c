@@ -31,11 +31,11 @@ static uint32_t local_size_setting(void)
 }
 
 enum { K_KEYS, K_INFO, K_REC_NODE, K_EDGE_LAYOUT, K_NODE_VOXEL, K_WEIGHTS, K_TRANSFER, K_GATHER,
-       K_ROW_CLAMP, K_IRRADIANCE, K_SMOOTH, K_PERMUTE, K_REFINE_COUNT, K_REFINE_FLAGS, K_REFINE_KEYS, K_COUNT };
+       K_ROW_CLAMP, K_IRRADIANCE, K_SMOOTH, K_PERMUTE, K_REFINE_COUNT, K_REFINE_FLAGS, K_REFINE_KEYS, K_COVER, K_COUNT };
 static const char *const kernel_names[K_COUNT] = {
     "gb_gbgi_keys",     "gb_gbgi_voxel_info", "gb_gbgi_rec_node",     "gb_gbgi_edge_layout", "gb_gbgi_node_voxel",
     "gb_gbgi_weights",  "gb_gbgi_transfer",   "gb_gbgi_gather",      "gb_gbgi_row_clamp",
-    "gb_gbgi_irradiance", "gb_gbgi_smooth", "gb_gbgi_permute", "gb_gbgi_refine_count", "gb_gbgi_refine_flags", "gb_gbgi_refine_keys"};
+    "gb_gbgi_irradiance", "gb_gbgi_smooth", "gb_gbgi_permute", "gb_gbgi_refine_count", "gb_gbgi_refine_flags", "gb_gbgi_refine_keys", "gb_gbgi_cover"};
 
 /* Buffers of one round. They are kept in a pool between rounds (rounds are alike in size, and
  * fresh buffers cost page faults on PoCL, where device memory is host memory). */
@@ -45,7 +45,7 @@ enum {
     B_FIRST, B_CHAIN, B_SBSDF,
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
-    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_GI,
+    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_GI, B_GS, B_GC,
     B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_ROCT, B_RCNT, B_RSPLIT, B_RSTAT, B_COUNT
 };
 
@@ -593,8 +593,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_WEIGHTS], 0, CL_SUCCESS};
     ARGS(&a, b[B_NODEVOX], b[B_NODEOFF], b[B_VOXOFF], b[B_VOXN], b[B_VOXALB], b[B_VOXK], b[B_VKEYS], dev->materials,
-         b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PEDGE], b[B_EDGEPOS], b[B_WOFF], b[B_W],
-         b[B_D]);
+         b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PEDGE], b[B_EDGEPOS], b[B_WOFF], b[B_VOXRECS],
+         b[B_NOCT], b[B_W], b[B_D]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_WEIGHTS], nn, "gb_gbgi_weights")))
@@ -660,19 +660,26 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     }
     rs->stage[GB_STAGE_TRANSFER] += tick(&t);
 
-    /* Irradiance vectors of the linear gather (common/gbgi.h). */
-    if ((st = mk(dev, b, B_G, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GI, 48 * (size_t)nv, NULL)))
+    /* Light-sample coverage (common/gbgi.h), then the irradiance vectors of the linear gather. */
+    a = (arg_list){dev->k[K_COVER], 0, CL_SUCCESS};
+    ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_PWL], b[B_PLL]);
+    arg(&a, sizeof p, &p);
+    GB_CL_TRY(a.err, st, done);
+    if ((st = launch(dev, dev->k[K_COVER], nv, "gb_gbgi_cover")))
+        goto done;
+    if ((st = mk(dev, b, B_G, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GI, 48 * (size_t)nv, NULL)) ||
+        (st = mk(dev, b, B_GS, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GC, 16 * (size_t)nv, NULL)))
         goto done;
     a = (arg_list){dev->k[K_IRRADIANCE], 0, CL_SUCCESS};
     ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_VOXN],
-         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_G], b[B_GI]);
+         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_NOCT], b[B_G], b[B_GI], b[B_GC]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))
         goto done;
     uint32_t vmask = vh->capacity - 1u;
     a = (arg_list){dev->k[K_SMOOTH], 0, CL_SUCCESS};
-    ARGS(&a, b[B_G], b[B_GI], b[B_VKEYS], vh->table, vh->slot_ids);
+    ARGS(&a, b[B_GI], b[B_GC], b[B_VKEYS], vh->table, vh->slot_ids, b[B_VOXN], b[B_GS]);
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
@@ -685,7 +692,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_GATHER], 0, CL_SUCCESS};
     ARGS(&a, b[B_FIRST], b[B_CHAIN], b[B_SBSDF], b[B_RECVOX], b[B_VOXOFF], b[B_NOCT], b[B_WOOCT],
-         b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G], b[B_GI],
+         b[B_QVOX], nq ? b[B_QNOCT] : b[B_NOCT], nq ? b[B_QWOOCT] : b[B_WOOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_G], b[B_GS], b[B_GI], b[B_VOXN],
          b[B_POS], b[B_MAT], nq ? b[B_QPOS] : b[B_POS], nq ? b[B_QMAT] : b[B_MAT], b[B_VKEYS], vh->table, vh->slot_ids, b[B_OUT]);
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);

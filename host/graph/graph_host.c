@@ -324,17 +324,25 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
         st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for the transfer weights");
         goto fail;
     }
-    /* 5. D[v,b] and W[e,b] with the voxel's representative BSDF (DESIGN §5), record order. */
+    /* 5. D[v,b] and W[e,b] with the voxel's representative BSDF (DESIGN §5), record order, each
+     * record in the frame of its own normal (as gb_gbgi_weights). */
     for (uint32_t v = 0; v < nv; v++) {
         uint32_t k = gr->vox_k[v], nb = k * k;
         float inv_n = 1.0f / (float)gr->vox_count[v];
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
-        gb_frame f = gb_frame_from_normal(ld3(gr->vox_n, v));
+        gb_frame fv = gb_frame_from_normal(ld3(gr->vox_n, v));
         for (uint32_t b = 0; b < nb; b++) {
-            gb_vec3 wo = gb_bin_center(b, k);
+            gb_vec3 wo_w = gb_frame_to_world(fv, gb_bin_center(b, k)), wo = wo_w;
             gb_vec3 dsum = gb_v3s(0.0f);
+            uint32_t code = 0;
+            gb_frame f = fv;
             for (uint32_t q = gr->vox_rec_off[v]; q < gr->vox_rec_off[v + 1]; q++) {
                 uint32_t i = gr->vox_recs[q];
+                if (q == gr->vox_rec_off[v] || rec->n_oct[i] != code) {
+                    code = rec->n_oct[i];
+                    f = gb_frame_from_normal(gb_oct_decode(code));
+                    wo = gb_frame_to_local(f, wo_w);
+                }
                 gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(rec->wl_oct[i]));
                 gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(rec->wb_oct[i]));
                 gb_vec3 fl = gb_bsdf_eval(&fb, wo, wl);
@@ -481,18 +489,60 @@ static int voxels_see_alike(const gb_graph *gr, const float *lits, uint32_t v, u
                              (float)(gr->vox_rec_off[u + 1] - gr->vox_rec_off[u]), lits[u]);
 }
 
-/* Irradiance vectors of every voxel (common/gbgi.h): 10 floats per voxel, g[10v + 3c + k], and
- * g[10v + 9] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling
- * g(n_v·ω): the direct part (light samples, emission found by continuations) of the voxel's own
- * records plus the indirect part (continuations times L) averaged over the records of its
- * 3×3×3 neighbourhood that see the light alike (x: the voxel index; its own alone with
- * GB_GBGI_SHARP_INDIRECT), as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out gets
- * each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
-static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const gb_graph *gr, const vox_index *x,
-                                 uint32_t flags, float **lits_out)
+/* Each record's light sample scaled by its voxel's coverage factor (gb_cover_light, as
+ * gb_gbgi_cover). Returns NULL when out of memory. */
+static float *covered_light(const gb_records *rec, const gb_graph *gr)
 {
-    float *g = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float));
-    float *gi = gb_calloc((size_t)gr->num_voxels * 10 + 10, sizeof(float)); /* 9 sums, the count */
+    float *ll = gb_malloc_array(3 * (size_t)rec->count + 3, sizeof(float));
+    if (!ll)
+        return NULL;
+    memcpy(ll, rec->ll, 3 * sizeof(float) * rec->count);
+    for (uint32_t v = 0; v < gr->num_voxels; v++) {
+        uint32_t a = gr->vox_rec_off[v], n = gr->vox_rec_off[v + 1] - a, codes[GB_COVER_S];
+        gb_vec3 ns[GB_COVER_S];
+        uint32_t s = gb_cover_subset(gr->vox_recs, rec->n_oct, a, n, ns, codes);
+        for (uint32_t q = a; q < a + n; q++) {
+            uint32_t i = gr->vox_recs[q];
+            if (ll[3 * i] == 0.0f && ll[3 * i + 1] == 0.0f && ll[3 * i + 2] == 0.0f)
+                continue;
+            float f = gb_cover_light(ns, codes, s, rec->n_oct[i], gb_oct_decode(rec->wl_oct[i]));
+            for (int c = 0; c < 3; c++)
+                ll[3 * i + c] *= f;
+        }
+    }
+    return ll;
+}
+
+/* w times voxel u's three vectors (at src, src + stride, src + 2·stride) turned into v's
+ * normal frame, added to dst, dst + stride, dst + 2·stride. */
+static void add_rotated(float *dst, const float *src, int stride, const gb_graph *gr, uint32_t u, uint32_t v, float w)
+{
+    for (int c = 0; c < 3; c++) {
+        gb_vec3 x = gb_v3(src[stride * c], src[stride * c + 1], src[stride * c + 2]);
+        if (u != v)
+            x = gb_vec3_rotate_between(x, ld3(gr->vox_n, u), ld3(gr->vox_n, v));
+        dst[stride * c] += w * x.x;
+        dst[stride * c + 1] += w * x.y;
+        dst[stride * c + 2] += w * x.z;
+    }
+}
+
+/* Irradiance vectors of every voxel (common/gbgi.h): GV floats per voxel, the direct ones
+ * g[GV·v + 3c + k] (light samples, ll: scaled by covered_light, of the voxel's own records),
+ * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential:
+ * continuations times L or the emission they found) averaged over the records of its 3×3×3
+ * neighbourhood that see the light alike, each neighbour's turned into v's normal frame (x: the
+ * voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), and g[GV·v + 21] = 1 for a mostly
+ * diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
+ * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
+ * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
+#define GV 22
+#define GI 13 /* per voxel: 9 sums in world directions, the record count, 3 sums of own cosines */
+static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,
+                                 const vox_index *x, uint32_t flags, float **lits_out)
+{
+    float *g = gb_calloc((size_t)gr->num_voxels * GV + GV, sizeof(float));
+    float *gi = gb_calloc((size_t)gr->num_voxels * GI + GI, sizeof(float));
     float *lits = gb_calloc((size_t)gr->num_voxels + 1, sizeof(float)); /* lit records per voxel */
     if (!g || !gi || !lits) {
         gb_free(g);
@@ -505,58 +555,71 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
         gb_vec3 nv = ld3(gr->vox_n, v);
         int split = gb_bsdf_mostly_diffuse(&fb);
-        float acc[9] = {0}, ind_acc[9] = {0};
+        float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0};
         uint32_t lit = 0;
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
             gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
-            gb_vec3 ll = ld3(rec->ll, i), in = gb_vec3_scale(ld3(rec->eb, i), rec->inv_qb[i]), ind = gb_v3s(0.0f);
+            gb_vec3 ll = ld3(ll_cov, i), ind = ld3(rec->eb, i);
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
-                ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
+                ind = gb_vec3_add(ind, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
+            ind = gb_vec3_scale(ind, rec->inv_qb[i]);
+            float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(rec->n_oct[i]), wb), 0.0f);
+            gb_vec3 ino = gb_vec3_scale(ind, ci);
             if (split) {
-                float wbw = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-                in = gb_vec3_scale(in, wbw);
-                ind = gb_vec3_scale(ind, wbw);
+                ino = gb_vec3_scale(ino, gb_irradiance_weight(&fb, ci));
+                ind = gb_vec3_scale(ind, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
             }
-            const float lc[3] = {ll.x, ll.y, ll.z}, ic[3] = {in.x, in.y, in.z}, dc[3] = {ind.x, ind.y, ind.z};
+            const float lc[3] = {ll.x, ll.y, ll.z}, dc[3] = {ind.x, ind.y, ind.z}, oc[3] = {ino.x, ino.y, ino.z};
             for (int c = 0; c < 3; c++) {
-                acc[3 * c] += wl.x * lc[c] + wb.x * ic[c];
-                acc[3 * c + 1] += wl.y * lc[c] + wb.y * ic[c];
-                acc[3 * c + 2] += wl.z * lc[c] + wb.z * ic[c];
+                acc[3 * c] += wl.x * lc[c];
+                acc[3 * c + 1] += wl.y * lc[c];
+                acc[3 * c + 2] += wl.z * lc[c];
                 ind_acc[3 * c] += wb.x * dc[c];
                 ind_acc[3 * c + 1] += wb.y * dc[c];
                 ind_acc[3 * c + 2] += wb.z * dc[c];
+                own_acc[c] += oc[c];
             }
         }
         float inv_n = 1.0f / (float)(z - a);
         for (int k = 0; k < 9; k++) {
-            g[10 * (size_t)v + k] = acc[k] * inv_n;
-            gi[10 * (size_t)v + k] = ind_acc[k];
+            g[GV * (size_t)v + k] = acc[k] * inv_n;
+            gi[GI * (size_t)v + k] = ind_acc[k];
         }
-        g[10 * (size_t)v + 9] = split ? 1.0f : 0.0f;
-        gi[10 * (size_t)v + 9] = (float)(z - a);
+        for (int c = 0; c < 3; c++)
+            gi[GI * (size_t)v + 10 + c] = own_acc[c];
+        g[GV * (size_t)v + 21] = split ? 1.0f : 0.0f;
+        gi[GI * (size_t)v + 9] = (float)(z - a);
         lits[v] = (float)lit;
     }
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
-        float s[10] = {0};
+        float s[GI] = {0};
         if ((flags & GB_GBGI_SHARP_INDIRECT) || !x->slot) {
-            for (int k = 0; k < 10; k++)
-                s[k] = gi[10 * (size_t)v + k];
+            for (int k = 0; k < GI; k++)
+                s[k] = gi[GI * (size_t)v + k];
         } else {
             for (int c = 0; c < 27; c++) {
                 uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
-                if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != g[10 * (size_t)v + 9] ||
+                if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] ||
                     !voxels_see_alike(gr, lits, v, u))
                     continue;
-                for (int k = 0; k < 10; k++)
-                    s[k] += gi[10 * (size_t)u + k];
+                add_rotated(s, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
+                for (int k = 9; k < GI; k++)
+                    s[k] += gi[GI * (size_t)u + k];
             }
         }
         float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f;
-        for (int k = 0; k < 9; k++)
-            g[10 * (size_t)v + k] += s[k] * inv;
+        gb_vec3 nv = ld3(gr->vox_n, v);
+        for (int c = 0; c < 3; c++) {
+            gb_vec3 t = gb_tangential(gb_vec3_scale(ld3(s, c), inv), nv);
+            float *o = &g[GV * (size_t)v + 9 + 4 * c];
+            o[0] = t.x;
+            o[1] = t.y;
+            o[2] = t.z;
+            o[3] = s[10 + c] * inv;
+        }
     }
     gb_free(gi);
     *lits_out = lits;
@@ -579,15 +642,16 @@ static uint32_t *query_voxels(const gb_records *qrec, const vox_index *x, gb_gbg
 
 /* Irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners; as gb_gbgi_gather):
  * the voxels that exist, share v's split flag and see the light as v does (gb_gbgi_lit_agree;
- * lits: lit records per voxel), weights renormalised. Box filter: v's own. */
+ * lits: lit records per voxel), weights renormalised, the indirect ones turned into v's normal
+ * frame: out[0..9) direct, out[9..21) indirect (T, c per channel). Box filter: v's own. */
 static void irradiance_at_pos(const vox_index *x, const gb_graph *gr, const float *g, const float *lits,
                               const gb_gbgi_params *grid, gb_vec3 pos, gb_vec3 n, uint32_t mat, uint32_t v,
-                              float out[9])
+                              float out[21])
 {
-    const float *gv = &g[10 * (size_t)v];
+    const float *gv = &g[GV * (size_t)v];
     gb_u64 keys[8];
     float w[8];
-    for (int k = 0; k < 9; k++)
+    for (int k = 0; k < 21; k++)
         out[k] = gv[k];
     if ((grid->flags & GB_GBGI_BOX_FILTER) || !x->slot || !gb_gbgi_tent_corners(grid, pos, n, mat, keys, w))
         return;
@@ -597,18 +661,21 @@ static void irradiance_at_pos(const vox_index *x, const gb_graph *gr, const floa
         own |= keys[c] == x->keys[v];
     if (!own)
         return;
-    float acc[9] = {0}, wsum = 0.0f;
+    float acc[21] = {0}, wsum = 0.0f;
     for (int c = 0; c < 8; c++) {
         uint32_t u = vox_find(x, keys[c]);
-        if (u == GB_ID_NONE || g[10 * (size_t)u + 9] != gv[9] ||
+        if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != gv[21] ||
             !voxels_see_alike(gr, lits, v, u))
             continue;
         for (int k = 0; k < 9; k++)
-            acc[k] += w[c] * g[10 * (size_t)u + k];
+            acc[k] += w[c] * g[GV * (size_t)u + k];
+        add_rotated(&acc[9], &g[GV * (size_t)u + 9], 4, gr, u, v, w[c]);
+        for (int k = 0; k < 3; k++)
+            acc[12 + 4 * k] += w[c] * g[GV * (size_t)u + 12 + 4 * k];
         wsum += w[c];
     }
     if (wsum > 0.0f)
-        for (int k = 0; k < 9; k++)
+        for (int k = 0; k < 21; k++)
             out[k] = acc[k] / wsum;
 }
 
@@ -620,7 +687,9 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
     vox_index vx;
     int have_index = vox_index_build(&vx, gr);
     float *lits = NULL;
-    float *g = exact ? NULL : irradiance_vectors(sc, rec, gr, &vx, grid.flags, &lits);
+    float *ll_own = covered_light(rec, gr);
+    const float *ll = ll_own ? ll_own : rec->ll; /* out of memory: the light samples unscaled */
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, ll, gr, &vx, grid.flags, &lits);
     uint32_t *qv = have_index && qrec && qrec->count ? query_voxels(qrec, &vx, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */
@@ -642,12 +711,15 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
             const gb_bsdf *fx = &smp->bsdf[j];
             gb_vec3 xpos = query ? ld3(qrec->pos, q) : ld3(rec->pos, r);
             uint32_t xmat = (query ? qrec->mat[q] : rec->mat[r]) & GB_REC_MAT_MASK;
-            float gv[9] = {0};
-            /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
-            if (!exact && ((fx->flags & GB_BSDF_LAMBERT) || g[10 * (size_t)v + 9] != 0.0f))
+            float gv[21] = {0};
+            /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels;
+             * the direct and the indirect ones each clamped at the sample's normal. */
+            if (!exact && ((fx->flags & GB_BSDF_LAMBERT) || g[GV * (size_t)v + 21] != 0.0f))
                 irradiance_at_pos(&vx, gr, g, lits, &grid, xpos, nx, xmat, v, gv);
+            gb_vec3 e = gb_vec3_add(gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2)),
+                                    gb_indirect_at(nx, gb_v3(gv[9], gv[10], gv[11]), gb_v3(gv[13], gv[14], gv[15]),
+                                                   gb_v3(gv[17], gv[18], gv[19]), gb_v3(gv[12], gv[16], gv[20])));
             if (!exact && (fx->flags & GB_BSDF_LAMBERT)) {
-                gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx->base_color, GB_INV_PI)), ld3(smp->chain, j));
             } else {
                 gb_frame f = gb_frame_from_normal(nx);
@@ -659,9 +731,8 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                 gb_bsdf_wo fwo = gb_bsdf_wo_make(fx, wo);
                 gb_vec3 cd = gb_v3s(0.0f);
                 int diffuse = 1;
-                if (!exact && g[10 * (size_t)v + 9] != 0.0f) {
+                if (!exact && g[GV * (size_t)v + 21] != 0.0f) {
                     /* Split gather of a mostly diffuse voxel (as gb_gbgi_gather). */
-                    gb_vec3 e = gb_irradiance_at(nx, ld3(gv, 0), ld3(gv, 1), ld3(gv, 2));
                     cd = gb_vec3_mul(e, gb_vec3_scale(fx->base_color, gb_split_diffuse_kd(&fwo)));
                     diffuse = 0;
                     m = gb_split_gather_m(m);
@@ -676,7 +747,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
                     gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(rec->wl_oct[i]));
                     gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(rec->wb_oct[i]));
                     gb_vec3 fl = gb_bsdf_eval_wo_lobes(fx, &fwo, wl, diffuse);
-                    c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(rec->ll, i)), gb_fabsf(wl.z)));
+                    c = gb_vec3_add(c, gb_vec3_scale(gb_vec3_mul(fl, ld3(ll, i)), gb_fabsf(wl.z)));
                     gb_vec3 fbv = gb_vec3_scale(gb_bsdf_eval_wo_lobes(fx, &fwo, wb, diffuse),
                                                 gb_reuse_cos_over_q(gb_fabsf(wb.z), rec->inv_qb[i]));
                     gb_vec3 in = ld3(rec->eb, i);
@@ -702,5 +773,6 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
     gb_free(vx.slot);
     gb_free(g);
     gb_free(lits);
+    gb_free(ll_own);
     return nonfinite;
 }

@@ -179,6 +179,77 @@ GB_FN gb_vec3 gb_albedo_unpack(gb_u32 a)
  * where the unbounded ratio would make the transfer operator's estimate diverge. */
 GB_FN float gb_reuse_cos_over_q(float cos_abs, float inv_q) { return gb_fminf(cos_abs * inv_q, 2.0f * GB_PI); }
 
+/* Coverage of a voxel's light samples (DESIGN §6). A record's light sample counts only above its
+ * own surface: one below it is stored as zero (pass 1 traces no shadow ray into the surface).
+ * Where the records' normals differ (bumps, facets, a terminator), a light direction near their
+ * horizons is one that only some of them could see, and the primary gather's average over all of
+ * them darkens every pixel that sees it (mesh_100k: its terminator 5-8% too dark). Each light
+ * sample is weighed by the inverse of the share of the voxel's records that could have seen
+ * it: (s+1)/(1 + #{k : n_k·ω_L > 0}) over a fixed subset of s ≤ GB_COVER_S of the voxel's
+ * records and the record itself. The sum over the records is then the light over the union of
+ * their hemispheres. A voxel whose subset shares the record's normal (the same octahedral code:
+ * any flat surface) keeps a factor of exactly 1. The transfer (gb_gbgi_weights) evaluates each
+ * record in its own frame and needs no such factor. */
+#define GB_COVER_S 16u
+
+/* The subset: records a + k·n/s (k < s) of the voxel's n in CSR order; ns[] their normals and
+ * codes[] their octahedral codes. Returns s. */
+GB_FN gb_u32 gb_cover_subset(const GB_GLOBAL gb_u32 *vox_recs, const GB_GLOBAL gb_u32 *n_oct, gb_u32 a, gb_u32 n,
+                             gb_vec3 *ns, gb_u32 *codes)
+{
+    gb_u32 s = n < GB_COVER_S ? n : GB_COVER_S;
+    for (gb_u32 k = 0; k < s; k++) {
+        codes[k] = n_oct[vox_recs[a + (gb_u32)(((gb_u64)k * n) / s)]];
+        ns[k] = gb_oct_decode(codes[k]);
+    }
+    return s;
+}
+
+/* The factor of one record's light sample (direction wl; own: the record's normal code). */
+GB_FN float gb_cover_light(const gb_vec3 *ns, const gb_u32 *codes, gb_u32 s, gb_u32 own, gb_vec3 wl)
+{
+    int same = 1;
+    float seen = 1.0f;
+    for (gb_u32 k = 0; k < s; k++) {
+        same &= codes[k] == own;
+        seen += gb_vec3_dot(ns[k], wl) > 0.0f ? 1.0f : 0.0f;
+    }
+    return same ? 1.0f : (float)(s + 1u) / seen;
+}
+
+/* v turned by the rotation that takes the unit vector from onto to (about from × to); v itself
+ * when they are opposite or equal. The indirect irradiance vectors of a voxel's neighbours are
+ * turned into its own normal's frame before they are averaged (gb_gbgi_smooth, the tent filter):
+ * light that arrived over several bounces is taken to move with the surface, so that a bump's
+ * neighbour on its flank does not lend it light from below its horizon. */
+GB_FN gb_vec3 gb_vec3_rotate_between(gb_vec3 v, gb_vec3 from, gb_vec3 to)
+{
+    float c = gb_vec3_dot(from, to);
+    if (!(c > -0.999f) || c >= 1.0f)
+        return v;
+    gb_vec3 k = gb_vec3_cross(from, to);
+    return gb_vec3_add(gb_vec3_add(gb_vec3_scale(v, c), gb_vec3_cross(k, v)),
+                       gb_vec3_scale(k, gb_vec3_dot(k, v) / (1.0f + c)));
+}
+
+/* The indirect irradiance vectors (DESIGN §6), per channel a pair (T, c): c the mean of the
+ * records' own irradiance (each continuation's radiance times the cosine at its own normal),
+ * T the tangential part S − (n_v·S)·n_v of the mean in world directions S. A pixel of normal n
+ * gathers max(0, c + n·T): exactly c when it faces as the voxel does, and the change of a
+ * tilted pixel to first order. An average of world directions alone (n·S) lets the records
+ * of a differently facing neighbour or facet lend their hemisphere's slice below the pixel's
+ * horizon as negative light and miss the slice above it: a closed furnace with a corrugated
+ * sheet (faces 40° apart) came out 10-15% dark. The emission that continuations found is
+ * gathered with them here, and the light samples alone stay in the direct vectors (world
+ * directions: a small light keeps its exact cosine across a bump). */
+GB_FN gb_vec3 gb_tangential(gb_vec3 s, gb_vec3 n) { return gb_vec3_sub(s, gb_vec3_scale(n, gb_vec3_dot(n, s))); }
+
+GB_FN gb_vec3 gb_indirect_at(gb_vec3 n, gb_vec3 tr, gb_vec3 tg, gb_vec3 tb, gb_vec3 c)
+{
+    return gb_v3(gb_fmaxf(c.x + gb_vec3_dot(n, tr), 0.0f), gb_fmaxf(c.y + gb_vec3_dot(n, tg), 0.0f),
+                 gb_fmaxf(c.z + gb_vec3_dot(n, tb), 0.0f));
+}
+
 /* Parameters of one gbgi round, shared by the host reference and gbgi.cl (passed by value). */
 typedef struct gb_gbgi_params {
     float cam[3];      /* row 0: grid origin = camera position */

@@ -249,6 +249,30 @@ __kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint
     p_edge[q] = rec_edge[i];
 }
 
+/* Light-sample coverage (gb_cover_light), once per voxel on its records in CSR order: p_ll scaled
+ * in place after the transfer (whose weights evaluate each record in its own frame and read the
+ * unscaled values) and before the irradiance vectors and the gather. Reads: vox_off, vox_recs,
+ * n_oct, p_wl. */
+__kernel void gb_gbgi_cover(const __global uint *vox_off, const __global uint *vox_recs, const __global uint *n_oct,
+                            const __global uint *p_wl, __global float *p_ll, gb_gbgi_params p)
+{
+    uint v = get_global_id(0);
+    if (v >= p.num_voxels)
+        return;
+    uint a = vox_off[v], n = vox_off[v + 1] - a;
+    gb_vec3 ns[GB_COVER_S];
+    uint codes[GB_COVER_S];
+    uint s = gb_cover_subset(vox_recs, n_oct, a, n, ns, codes);
+    for (uint q = a; q < a + n; q++) {
+        if (p_ll[3 * q] == 0.0f && p_ll[3 * q + 1] == 0.0f && p_ll[3 * q + 2] == 0.0f)
+            continue;
+        float f = gb_cover_light(ns, codes, s, n_oct[vox_recs[q]], gb_oct_decode(p_wl[q]));
+        p_ll[3 * q] *= f;
+        p_ll[3 * q + 1] *= f;
+        p_ll[3 * q + 2] *= f;
+    }
+}
+
 /* Writes node_voxel[node] = v for each node of voxel v. */
 __kernel void gb_gbgi_node_voxel(const __global uint *node_off, __global uint *node_voxel, gb_gbgi_params p)
 {
@@ -259,13 +283,17 @@ __kernel void gb_gbgi_node_voxel(const __global uint *node_off, __global uint *n
         node_voxel[n] = v;
 }
 
-/* DESIGN §5, once per node (v, b): with the voxel's representative BSDF f_v (its material,
- * mean normal n_v) at the bin's centre direction ω_b,
+/* DESIGN §5, once per node (v, b): with the voxel's representative BSDF f_v (its material and
+ * mean albedo) at the bin's centre direction ω_b (in the frame of the voxel's mean normal), each
+ * record i evaluated in the frame of its own normal, so that its samples keep their own
+ * hemisphere (in the mean normal's frame, a record on a bump's flank loses the part of its
+ * hemisphere below the mean's horizon: mesh_100k's voxels were darker than their records),
  *   D[v,b]  = 1/N Σ_i f_v(ω_b, ω_L,i)|cos|·Ll_i + f_v(ω_b, ω_B,i)|cos|/q_B,i · Eb_i
  *   W[e,b] += 1/N f_v(ω_b, ω_B,i)|cos|/q_B,i · T_i      for the edge e of record i.
  * Reads: the record fields permuted into voxel (CSR) order, so that voxel v's records are the
  * contiguous range vox_off[v] .. vox_off[v+1] in record order (p_ebtb: Eb and T as 6 halves),
- * edge_pos, w_off. Writes: d[node], w (zeroed by the host). Each work-item owns its bin b of
+ * edge_pos, w_off, each record's normal (n_oct through vox_recs). Writes: d[node], w (zeroed by
+ * the host). Each work-item owns its bin b of
  * every edge of v and sums in record order: no atomics, deterministic. */
 __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global uint *node_off,
                               const __global uint *vox_off, const __global float *vox_n,
@@ -274,7 +302,8 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
                               const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                               const __global float *p_iqb, const __global half *p_ebtb,
                               const __global uint *p_edge, const __global uint *edge_pos,
-                              const __global uint *w_off, __global float4 *w, __global float4 *d, gb_gbgi_params p)
+                              const __global uint *w_off, const __global uint *vox_recs, const __global uint *n_oct,
+                              __global float4 *w, __global float4 *d, gb_gbgi_params p)
 {
     uint node = get_global_id(0);
     if (node >= p.num_nodes)
@@ -284,11 +313,18 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
     float inv_n = 1.0f / (float)(z - a);
     uint m = gb_voxel_key_material(vkeys[v]);
     gb_bsdf fb = material_bsdf(&materials[m < p.num_materials ? m : 0u], ld3(vox_alb, v));
-    gb_frame f = gb_frame_from_normal(ld3(vox_n, v));
-    gb_vec3 wo = gb_bin_center(b, k);
-    gb_bsdf_wo fwo = eval_prep(&fb, wo);
+    gb_vec3 wo_w = gb_frame_to_world(gb_frame_from_normal(ld3(vox_n, v)), gb_bin_center(b, k));
     gb_vec3 dsum = gb_v3s(0.0f);
+    uint code = 0u;
+    gb_frame f;
+    gb_bsdf_wo fwo;
     for (uint q = a; q < z; q++) {
+        uint nc = n_oct[vox_recs[q]];
+        if (q == a || nc != code) { /* a new normal (once on a flat surface) */
+            code = nc;
+            f = gb_frame_from_normal(gb_oct_decode(nc));
+            fwo = eval_prep(&fb, gb_frame_to_local(f, wo_w));
+        }
         gb_vec3 wl = gb_frame_to_local(f, gb_oct_decode(p_wl[q]));
         gb_vec3 wb = gb_frame_to_local(f, gb_oct_decode(p_wb[q]));
         gb_vec3 fl = eval_f(&fb, &fwo, wl, 1);
@@ -361,8 +397,8 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
  * direct one (light samples, and emission that continuations found) g[3v + c] = G_c, and the
  * indirect one (continuations times the transfer's L) gi[3v + c] as a sum, with gi[3v].w the
  * voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of its lit
- * records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys; gb_gbgi_smooth then adds the
- * neighbourhood's mean to g). A mostly
+ * records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys; gb_gbgi_smooth then averages the
+ * indirect ones over the neighbourhood into gs). A mostly
  * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
  * the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe from
  * it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l, the
@@ -374,8 +410,8 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
                                  const __global float4 *l, const __global float *vox_n,
                                  const __global float *vox_alb, const __global ulong *vkeys,
                                  const __global gb_material *materials, const __global uint *vox_recs,
-                                 const __global uchar *oct, __global float4 *g, __global float4 *gi,
-                                 gb_gbgi_params p)
+                                 const __global uchar *oct, const __global uint *n_oct, __global float4 *g,
+                                 __global float4 *gi, __global float4 *gc, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -390,27 +426,31 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     const int split = 0;
 #endif
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
-    gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f);
+    gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
     uint lit = 0;
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
         lit += (oct[vox_recs[q]] & GB_OCT_LIT) != 0u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
-        gb_vec3 in = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
+        gb_vec3 ind = ld_eb(p_ebtb, q, p.eb_scale);
         uint node = p_node[q];
         if (node != GB_ID_NONE)
-            ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
+            ind = gb_vec3_add(ind, gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)));
+        ind = gb_vec3_scale(ind, p_iqb[q]);
+        /* The record's own cosine: its irradiance in its own frame (gb_gbgi_smooth). */
+        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(n_oct[vox_recs[q]]), wb), 0.0f);
+        gb_vec3 ino = gb_vec3_scale(ind, ci);
 #ifndef GB_LAMBERT_ONLY
         if (split) {
-            float wbw = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-            in = gb_vec3_scale(in, wbw);
-            ind = gb_vec3_scale(ind, wbw);
+            ino = gb_vec3_scale(ino, gb_irradiance_weight(&fb, ci));
+            ind = gb_vec3_scale(ind, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
         }
 #endif
-        gr = gb_vec3_add(gr, gb_vec3_add(gb_vec3_scale(wl, ll.x), gb_vec3_scale(wb, in.x)));
-        gg = gb_vec3_add(gg, gb_vec3_add(gb_vec3_scale(wl, ll.y), gb_vec3_scale(wb, in.y)));
-        gbl = gb_vec3_add(gbl, gb_vec3_add(gb_vec3_scale(wl, ll.z), gb_vec3_scale(wb, in.z)));
+        own = gb_vec3_add(own, ino);
+        gr = gb_vec3_add(gr, gb_vec3_scale(wl, ll.x));
+        gg = gb_vec3_add(gg, gb_vec3_scale(wl, ll.y));
+        gbl = gb_vec3_add(gbl, gb_vec3_scale(wl, ll.z));
         ir = gb_vec3_add(ir, gb_vec3_scale(wb, ind.x));
         ig = gb_vec3_add(ig, gb_vec3_scale(wb, ind.y));
         ib = gb_vec3_add(ib, gb_vec3_scale(wb, ind.z));
@@ -422,21 +462,50 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gi[3 * v] = (float4)(ir.x, ir.y, ir.z, (float)(z - a));
     gi[3 * v + 1] = (float4)(ig.x, ig.y, ig.z, split ? 1.0f : 0.0f);
     gi[3 * v + 2] = (float4)(ib.x, ib.y, ib.z, (float)lit);
+    gc[v] = (float4)(own.x, own.y, own.z, 0.0f);
 }
 
-/* Adds the indirect part to the irradiance vectors, once per voxel: the mean over the records
- * of its 3×3×3 neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split
- * flag and see the light as it does (gb_gbgi_lit_agree), each weighing its record count, in a
- * fixed order), or of the voxel alone with GB_GBGI_SHARP_INDIRECT. Reads: gi (sums, counts, split flags), the voxel table (vtable,
- * vslot_ids; mask vmask) and vkeys. Writes: g[3v .. 3v + 2] of its own voxel only. */
-__kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, const __global ulong *vkeys,
-                             const __global ulong *vtable, const __global uint *vslot_ids, uint vmask,
-                             gb_gbgi_params p)
+/* One channel's indirect vector (T, c) (gb_tangential) from the sums s (world directions, xyz)
+ * and c (own cosines) over cnt records (inv = 1/cnt). */
+GB_FN float4 indirect_vector(float4 s, float c, gb_vec3 nv, float inv)
+{
+    gb_vec3 t = gb_tangential(gb_vec3_scale(gb_v3(s.x, s.y, s.z), inv), nv);
+    return (float4)(t.x, t.y, t.z, c * inv);
+}
+
+/* gb_indirect_at on the three channels' (T, c) as float4 (T in xyz, c in w). */
+GB_FN gb_vec3 indirect_at(gb_vec3 n, const float4 *e)
+{
+    return gb_indirect_at(n, gb_v3(e[0].x, e[0].y, e[0].z), gb_v3(e[1].x, e[1].y, e[1].z),
+                          gb_v3(e[2].x, e[2].y, e[2].z), gb_v3(e[0].w, e[1].w, e[2].w));
+}
+
+/* Voxel u's vector x (its .w kept) turned from u's normal frame into v's (gb_vec3_rotate_between). */
+GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
+{
+    if (u == v)
+        return x;
+    gb_vec3 r = gb_vec3_rotate_between(gb_v3(x.x, x.y, x.z), ld3(vox_n, u), ld3(vox_n, v));
+    return (float4)(r.x, r.y, r.z, x.w);
+}
+
+/* The indirect irradiance vectors, once per voxel: the mean over the records of its 3×3×3
+ * neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split flag and see the
+ * light as it does (gb_gbgi_lit_agree), each weighing its record count, in a fixed order), each
+ * neighbour's sums turned into the voxel's normal frame (gb_vec3_rotate_between), or of the
+ * voxel alone with GB_GBGI_SHARP_INDIRECT. They stay apart from the direct ones: the gather
+ * clamps each at the pixel's normal on its own, so that indirect light from beyond a pixel's
+ * horizon (a neighbour's on a bump) cannot cancel direct light it sees. Reads: gi (sums,
+ * counts, split flags), the voxel table (vtable, vslot_ids; mask vmask), vkeys and the voxels'
+ * normals. Writes: gs[3v .. 3v + 2] of its own voxel only. */
+__kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *gc, const __global ulong *vkeys,
+                             const __global ulong *vtable, const __global uint *vslot_ids,
+                             const __global float *vox_n, __global float4 *gs, uint vmask, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
         return;
-    float4 s0 = gi[3 * v], s1 = gi[3 * v + 1], s2 = gi[3 * v + 2];
+    float4 s0 = gi[3 * v], s1 = gi[3 * v + 1], s2 = gi[3 * v + 2], sc = gc[v];
     float cnt = s0.w;
     if (!(p.flags & GB_GBGI_SHARP_INDIRECT)) {
         ulong k = vkeys[v];
@@ -444,37 +513,42 @@ __kernel void gb_gbgi_smooth(__global float4 *g, const __global float4 *gi, cons
         s0 = (float4)(0.0f);
         s1 = s0;
         s2 = s0;
+        sc = s0;
         for (int c = 0; c < 27; c++) {
             ulong nk = gb_gbgi_neighbour_key(k, c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1);
             uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
             uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
             if (u == GB_ID_NONE || gi[3 * u + 1].w != flag || !gb_gbgi_lit_agree(nv, lv, gi[3 * u].w, gi[3 * u + 2].w))
                 continue;
-            s0 += gi[3 * u];
-            s1 += gi[3 * u + 1];
-            s2 += gi[3 * u + 2];
+            s0 += rotated(gi[3 * u], vox_n, u, v);
+            s1 += rotated(gi[3 * u + 1], vox_n, u, v);
+            s2 += rotated(gi[3 * u + 2], vox_n, u, v);
+            sc += gc[u];
         }
         cnt = s0.w;
     }
     float inv = cnt > 0.0f ? 1.0f / cnt : 0.0f;
-    float4 g0 = g[3 * v], g1 = g[3 * v + 1], g2 = g[3 * v + 2];
-    g[3 * v] = (float4)(g0.x + s0.x * inv, g0.y + s0.y * inv, g0.z + s0.z * inv, g0.w);
-    g[3 * v + 1] = (float4)(g1.x + s1.x * inv, g1.y + s1.y * inv, g1.z + s1.z * inv, g1.w);
-    g[3 * v + 2] = (float4)(g2.x + s2.x * inv, g2.y + s2.y * inv, g2.z + s2.z * inv, g2.w);
+    gb_vec3 nv = ld3(vox_n, v);
+    gs[3 * v] = indirect_vector(s0, sc.x, nv, inv);
+    gs[3 * v + 1] = indirect_vector(s1, sc.y, nv, inv);
+    gs[3 * v + 2] = indirect_vector(s2, sc.z, nv, inv);
 }
 
-/* The irradiance vectors (3 float4: R, G, B) at pos through the tent filter (gb_gbgi_tent_corners)
- * over the voxels that exist, share v's split flag (g.w) and see the light as v does
- * (gb_gbgi_lit_agree on the counts in gi), renormalised; v's own under the box filter. As
+/* The irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners) over the voxels
+ * that exist, share v's split flag (g.w) and see the light as v does (gb_gbgi_lit_agree on the
+ * counts in gi), renormalised; v's own under the box filter: the direct ones g (3 float4: R, G,
+ * B) into d[0..2], the indirect ones gs, turned into v's normal frame, into e[0..2]. As
  * irradiance_at_pos in graph_host.c. */
-GB_FN void irradiance_filtered(const __global float4 *g, const __global float4 *gi, const __global ulong *vkeys,
-                               const __global ulong *vtable,
-                               const __global uint *vslot_ids, uint vmask, const gb_gbgi_params *p, gb_vec3 pos,
-                               gb_vec3 n, uint mat, uint v, gb_vec3 *g0, gb_vec3 *g1, gb_vec3 *g2)
+GB_FN void irradiance_filtered(const __global float4 *g, const __global float4 *gs, const __global float4 *gi,
+                               const __global ulong *vkeys, const __global ulong *vtable,
+                               const __global uint *vslot_ids, const __global float *vox_n, uint vmask,
+                               const gb_gbgi_params *p, gb_vec3 pos, gb_vec3 n, uint mat, uint v, gb_vec3 *d,
+                               float4 *e)
 {
-    *g0 = ld4(g, 3 * v);
-    *g1 = ld4(g, 3 * v + 1);
-    *g2 = ld4(g, 3 * v + 2);
+    for (int c = 0; c < 3; c++) {
+        d[c] = ld4(g, 3 * v + c);
+        e[c] = gs[3 * v + c];
+    }
     ulong keys[8];
     float w[8];
     if ((p->flags & GB_GBGI_BOX_FILTER) || !gb_gbgi_tent_corners(p, pos, n, mat, keys, w))
@@ -486,23 +560,25 @@ GB_FN void irradiance_filtered(const __global float4 *g, const __global float4 *
     if (!own)
         return;
     float flag = g[3 * v].w, wsum = 0.0f;
-    gb_vec3 a0 = gb_v3s(0.0f), a1 = gb_v3s(0.0f), a2 = gb_v3s(0.0f);
+    gb_vec3 ad[3] = {gb_v3s(0.0f), gb_v3s(0.0f), gb_v3s(0.0f)};
+    float4 ae[3] = {(float4)(0.0f), (float4)(0.0f), (float4)(0.0f)};
     for (int c = 0; c < 8; c++) {
         uint slot = keys[c] == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, keys[c]);
         uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
         if (u == GB_ID_NONE || g[3 * u].w != flag ||
             !gb_gbgi_lit_agree(gi[3 * v].w, gi[3 * v + 2].w, gi[3 * u].w, gi[3 * u + 2].w))
             continue;
-        a0 = gb_vec3_add(a0, gb_vec3_scale(ld4(g, 3 * u), w[c]));
-        a1 = gb_vec3_add(a1, gb_vec3_scale(ld4(g, 3 * u + 1), w[c]));
-        a2 = gb_vec3_add(a2, gb_vec3_scale(ld4(g, 3 * u + 2), w[c]));
+        for (int k = 0; k < 3; k++) {
+            ad[k] = gb_vec3_add(ad[k], gb_vec3_scale(ld4(g, 3 * u + k), w[c]));
+            ae[k] += rotated(gs[3 * u + k], vox_n, u, v) * w[c];
+        }
         wsum += w[c];
     }
-    if (wsum > 0.0f) {
-        *g0 = gb_vec3_scale(a0, 1.0f / wsum);
-        *g1 = gb_vec3_scale(a1, 1.0f / wsum);
-        *g2 = gb_vec3_scale(a2, 1.0f / wsum);
-    }
+    if (wsum > 0.0f)
+        for (int k = 0; k < 3; k++) {
+            d[k] = gb_vec3_scale(ad[k], 1.0f / wsum);
+            e[k] = ae[k] / wsum;
+        }
 }
 
 /* DESIGN §6, once per pixel sample j whose first non-specular vertex x is record r in voxel v:
@@ -518,15 +594,17 @@ GB_FN void irradiance_filtered(const __global float4 *g, const __global float4 *
  * (GB_SAMPLE_QUERY | q) reads its normal, ω_o and voxel from the q_* arrays; when its voxel
  * holds no record, out[j].w = 1 asks the host to use its path sample's colour instead.
  * Irradiance vectors come through the tent filter over the voxel table (vtable, vslot_ids;
- * mask vmask) at the sample's position. Reads: samples, the permuted records, l, g. Writes:
- * out[j] for the samples with a record (the host zeroes out). */
+ * mask vmask) at the sample's position, the direct (g) and the indirect ones (gs) each clamped
+ * at the sample's normal. Reads: samples, the permuted records, l, g, gs, the voxels' normals.
+ * Writes: out[j] for the samples with a record (the host zeroes out). */
 __kernel void gb_gbgi_gather(const __global uint *first, const __global float *chain,
                              const __global gb_bsdf *sbsdf, const __global uint *rec_voxel,
                              const __global uint *vox_off, const __global uint *n_oct, const __global uint *wo_oct,
                              const __global uint *q_voxel, const __global uint *q_noct, const __global uint *q_wooct,
                              const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                              const __global float *p_iqb, const __global half *p_ebtb,
-                             const __global uint *p_node, const __global float4 *l, const __global float4 *g, const __global float4 *gi,
+                             const __global uint *p_node, const __global float4 *l, const __global float4 *g,
+                             const __global float4 *gs, const __global float4 *gi, const __global float *vox_n,
                              const __global float *pos, const __global uint *mat, const __global float *q_pos,
                              const __global uint *q_mat, const __global ulong *vkeys, const __global ulong *vtable,
                              const __global uint *vslot_ids, __global float4 *out, uint vmask, gb_gbgi_params p)
@@ -546,14 +624,16 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
     gb_vec3 nx = gb_oct_decode(query ? q_noct[q] : n_oct[r]);
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);
-    gb_vec3 g0 = gb_v3s(0.0f), g1 = g0, g2 = g0;
+    gb_vec3 gd[3];
+    float4 ge[3];
     /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
     if (!(p.flags & GB_GBGI_EXACT_GATHER) && ((fx.flags & GB_BSDF_LAMBERT) || g[3 * v].w != 0.0f))
-        irradiance_filtered(g, gi, vkeys, vtable, vslot_ids, vmask, &p, query ? ld3(q_pos, q) : ld3(pos, r), nx,
-                            (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK, v, &g0, &g1, &g2);
+        irradiance_filtered(g, gs, gi, vkeys, vtable, vslot_ids, vox_n, vmask, &p,
+                            query ? ld3(q_pos, q) : ld3(pos, r), nx, (query ? q_mat[q] : mat[r]) & GB_REC_MAT_MASK,
+                            v, gd, ge);
     if ((fx.flags & GB_BSDF_LAMBERT) && !(p.flags & GB_GBGI_EXACT_GATHER)) {
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */
-        gb_vec3 e = gb_irradiance_at(nx, g0, g1, g2);
+        gb_vec3 e = gb_vec3_add(gb_irradiance_at(nx, gd[0], gd[1], gd[2]), indirect_at(nx, ge));
         gb_vec3 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx.base_color, GB_INV_PI)), tc);
         out[j] = (float4)(c.x, c.y, c.z, 0.0f);
         return;
@@ -569,7 +649,7 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
     if (g[3 * v].w != 0.0f && !(fx.flags & GB_BSDF_LAMBERT)) {
         /* Split gather of a mostly diffuse voxel: the diffuse lobe, base/π · w·g(μo)/G ·
          * max(0, n_x · G') over all N samples, then the glossy lobe alone over a few. */
-        gb_vec3 e = gb_irradiance_at(nx, g0, g1, g2);
+        gb_vec3 e = gb_vec3_add(gb_irradiance_at(nx, gd[0], gd[1], gd[2]), indirect_at(nx, ge));
         cd = gb_vec3_mul(e, gb_vec3_scale(fx.base_color, gb_split_diffuse_kd(&fwo)));
         diffuse = 0;
         m = gb_split_gather_m(m);

@@ -45,7 +45,7 @@ enum {
     B_FIRST, B_CHAIN, B_SBSDF,
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
-    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_GI, B_GS, B_GC,
+    B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_GI, B_GS, B_GC, B_GE,
     B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_ROCT, B_RCNT, B_RSPLIT, B_RSTAT, B_COUNT
 };
 
@@ -668,18 +668,19 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = launch(dev, dev->k[K_COVER], nv, "gb_gbgi_cover")))
         goto done;
     if ((st = mk(dev, b, B_G, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GI, 48 * (size_t)nv, NULL)) ||
-        (st = mk(dev, b, B_GS, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GC, 16 * (size_t)nv, NULL)))
+        (st = mk(dev, b, B_GS, 48 * (size_t)nv, NULL)) || (st = mk(dev, b, B_GC, 16 * (size_t)nv, NULL)) ||
+        (st = mk(dev, b, B_GE, 48 * (size_t)nv, NULL)))
         goto done;
     a = (arg_list){dev->k[K_IRRADIANCE], 0, CL_SUCCESS};
     ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_VOXN],
-         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_NOCT], b[B_G], b[B_GI], b[B_GC]);
+         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_NOCT], b[B_G], b[B_GI], b[B_GC], b[B_GE]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))
         goto done;
     uint32_t vmask = vh->capacity - 1u;
     a = (arg_list){dev->k[K_SMOOTH], 0, CL_SUCCESS};
-    ARGS(&a, b[B_GI], b[B_GC], b[B_VKEYS], vh->table, vh->slot_ids, b[B_VOXN], b[B_GS]);
+    ARGS(&a, b[B_GI], b[B_GC], b[B_GE], b[B_VKEYS], vh->table, vh->slot_ids, b[B_VOXN], b[B_GS]);
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);

@@ -537,7 +537,9 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
 #define GV 22
-#define GI 13 /* per voxel: 9 sums in world directions, the record count, 3 sums of own cosines */
+/* per voxel: 9 sums in world directions, the record count, 3 sums of own cosines; then the
+ * emission continuations found, per channel 3 sums in world directions and 1 of own cosines */
+#define GI 25
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,
                                  const vox_index *x, uint32_t flags, float **lits_out)
 {
@@ -555,24 +557,26 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
         gb_vec3 nv = ld3(gr->vox_n, v);
         int split = gb_bsdf_mostly_diffuse(&fb);
-        float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0};
+        float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0}, em_acc[12] = {0};
         uint32_t lit = 0;
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
             gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
-            gb_vec3 ll = ld3(ll_cov, i), ind = ld3(rec->eb, i);
+            gb_vec3 ll = ld3(ll_cov, i), em = gb_vec3_scale(ld3(rec->eb, i), rec->inv_qb[i]), ind = gb_v3s(0.0f);
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
-                ind = gb_vec3_add(ind, gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])));
-            ind = gb_vec3_scale(ind, rec->inv_qb[i]);
-            float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(rec->n_oct[i]), wb), 0.0f);
-            gb_vec3 ino = gb_vec3_scale(ind, ci);
+                ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
+            float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(rec->n_oct[i]), wb), 0.0f), ww = 1.0f, wo = ci;
             if (split) {
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-                ino = gb_vec3_scale(ino, gb_irradiance_weight(&fb, ci));
-                ind = gb_vec3_scale(ind, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
+                wo *= gb_irradiance_weight(&fb, ci);
+                ww = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
             }
+            gb_vec3 ino = gb_vec3_scale(ind, wo), eo = gb_vec3_scale(em, wo);
+            ind = gb_vec3_scale(ind, ww);
+            em = gb_vec3_scale(em, ww);
             const float lc[3] = {ll.x, ll.y, ll.z}, dc[3] = {ind.x, ind.y, ind.z}, oc[3] = {ino.x, ino.y, ino.z};
+            const float ec[3] = {em.x, em.y, em.z}, eoc[3] = {eo.x, eo.y, eo.z};
             for (int c = 0; c < 3; c++) {
                 acc[3 * c] += wl.x * lc[c];
                 acc[3 * c + 1] += wl.y * lc[c];
@@ -581,6 +585,10 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 ind_acc[3 * c + 1] += wb.y * dc[c];
                 ind_acc[3 * c + 2] += wb.z * dc[c];
                 own_acc[c] += oc[c];
+                em_acc[4 * c] += wb.x * ec[c];
+                em_acc[4 * c + 1] += wb.y * ec[c];
+                em_acc[4 * c + 2] += wb.z * ec[c];
+                em_acc[4 * c + 3] += eoc[c];
             }
         }
         float inv_n = 1.0f / (float)(z - a);
@@ -590,6 +598,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         }
         for (int c = 0; c < 3; c++)
             gi[GI * (size_t)v + 10 + c] = own_acc[c];
+        for (int k = 0; k < 12; k++)
+            gi[GI * (size_t)v + 13 + k] = em_acc[k];
         g[GV * (size_t)v + 21] = split ? 1.0f : 0.0f;
         gi[GI * (size_t)v + 9] = (float)(z - a);
         lits[v] = (float)lit;
@@ -606,19 +616,21 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                     !voxels_see_alike(gr, lits, v, u))
                     continue;
                 add_rotated(s, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
-                for (int k = 9; k < GI; k++)
+                for (int k = 9; k < 13; k++)
                     s[k] += gi[GI * (size_t)u + k];
             }
         }
-        float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f;
+        float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f, inv_own = 1.0f / gi[GI * (size_t)v + 9];
         gb_vec3 nv = ld3(gr->vox_n, v);
+        const float *em = &gi[GI * (size_t)v + 13]; /* the voxel's own emission found (as gb_gbgi_smooth) */
         for (int c = 0; c < 3; c++) {
-            gb_vec3 t = gb_tangential(gb_vec3_scale(ld3(s, c), inv), nv);
+            gb_vec3 t = gb_vec3_add(gb_tangential(gb_vec3_scale(ld3(s, c), inv), nv),
+                                    gb_tangential(gb_vec3_scale(gb_v3(em[4 * c], em[4 * c + 1], em[4 * c + 2]), inv_own), nv));
             float *o = &g[GV * (size_t)v + 9 + 4 * c];
             o[0] = t.x;
             o[1] = t.y;
             o[2] = t.z;
-            o[3] = s[10 + c] * inv;
+            o[3] = s[10 + c] * inv + em[4 * c + 3] * inv_own;
         }
     }
     gb_free(gi);

@@ -240,8 +240,10 @@ GB_FN gb_vec3 gb_vec3_rotate_between(gb_vec3 v, gb_vec3 from, gb_vec3 to)
  * of a differently facing neighbour or facet lend their hemisphere's slice below the pixel's
  * horizon as negative light and miss the slice above it: a closed furnace with a corrugated
  * sheet (faces 40° apart) came out 10-15% dark. The emission that continuations found is
- * gathered with them here, and the light samples alone stay in the direct vectors (world
- * directions: a small light keeps its exact cosine across a bump). */
+ * gathered here too, as its own (T, c) from the voxel's own records only (not averaged over
+ * the neighbours: it is as sharp as direct light; averaged, glass's bias share at equal time
+ * in the 256² suite rose from 0.05 to 0.20), and the light samples alone stay in the direct
+ * vectors (world directions: a small light keeps its exact cosine across a bump). */
 GB_FN gb_vec3 gb_tangential(gb_vec3 s, gb_vec3 n) { return gb_vec3_sub(s, gb_vec3_scale(n, gb_vec3_dot(n, s))); }
 
 GB_FN gb_vec3 gb_indirect_at(gb_vec3 n, gb_vec3 tr, gb_vec3 tg, gb_vec3 tb, gb_vec3 c)

@@ -411,7 +411,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
                                  const __global float *vox_alb, const __global ulong *vkeys,
                                  const __global gb_material *materials, const __global uint *vox_recs,
                                  const __global uchar *oct, const __global uint *n_oct, __global float4 *g,
-                                 __global float4 *gi, __global float4 *gc, gb_gbgi_params p)
+                                 __global float4 *gi, __global float4 *gc, __global float4 *ge, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -427,27 +427,32 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
 #endif
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
     gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
+    gb_vec3 er = gb_v3s(0.0f), eg = gb_v3s(0.0f), eb = gb_v3s(0.0f), eown = gb_v3s(0.0f);
     uint lit = 0;
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
         lit += (oct[vox_recs[q]] & GB_OCT_LIT) != 0u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
-        gb_vec3 ind = ld_eb(p_ebtb, q, p.eb_scale);
+        gb_vec3 em = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
         uint node = p_node[q];
         if (node != GB_ID_NONE)
-            ind = gb_vec3_add(ind, gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)));
-        ind = gb_vec3_scale(ind, p_iqb[q]);
-        /* The record's own cosine: its irradiance in its own frame (gb_gbgi_smooth). */
-        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(n_oct[vox_recs[q]]), wb), 0.0f);
-        gb_vec3 ino = gb_vec3_scale(ind, ci);
+            ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
+        /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
+        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(n_oct[vox_recs[q]]), wb), 0.0f), ww = 1.0f, wo = ci;
 #ifndef GB_LAMBERT_ONLY
         if (split) {
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-            ino = gb_vec3_scale(ino, gb_irradiance_weight(&fb, ci));
-            ind = gb_vec3_scale(ind, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb)));
+            wo *= gb_irradiance_weight(&fb, ci);
+            ww = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
         }
 #endif
-        own = gb_vec3_add(own, ino);
+        own = gb_vec3_add(own, gb_vec3_scale(ind, wo));
+        eown = gb_vec3_add(eown, gb_vec3_scale(em, wo));
+        ind = gb_vec3_scale(ind, ww);
+        em = gb_vec3_scale(em, ww);
+        er = gb_vec3_add(er, gb_vec3_scale(wb, em.x));
+        eg = gb_vec3_add(eg, gb_vec3_scale(wb, em.y));
+        eb = gb_vec3_add(eb, gb_vec3_scale(wb, em.z));
         gr = gb_vec3_add(gr, gb_vec3_scale(wl, ll.x));
         gg = gb_vec3_add(gg, gb_vec3_scale(wl, ll.y));
         gbl = gb_vec3_add(gbl, gb_vec3_scale(wl, ll.z));
@@ -463,6 +468,9 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gi[3 * v + 1] = (float4)(ig.x, ig.y, ig.z, split ? 1.0f : 0.0f);
     gi[3 * v + 2] = (float4)(ib.x, ib.y, ib.z, (float)lit);
     gc[v] = (float4)(own.x, own.y, own.z, 0.0f);
+    ge[3 * v] = (float4)(er.x, er.y, er.z, eown.x);
+    ge[3 * v + 1] = (float4)(eg.x, eg.y, eg.z, eown.y);
+    ge[3 * v + 2] = (float4)(eb.x, eb.y, eb.z, eown.z);
 }
 
 /* One channel's indirect vector (T, c) (gb_tangential) from the sums s (world directions, xyz)
@@ -498,7 +506,8 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
  * horizon (a neighbour's on a bump) cannot cancel direct light it sees. Reads: gi (sums,
  * counts, split flags), the voxel table (vtable, vslot_ids; mask vmask), vkeys and the voxels'
  * normals. Writes: gs[3v .. 3v + 2] of its own voxel only. */
-__kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *gc, const __global ulong *vkeys,
+__kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *gc, const __global float4 *ge,
+                             const __global ulong *vkeys,
                              const __global ulong *vtable, const __global uint *vslot_ids,
                              const __global float *vox_n, __global float4 *gs, uint vmask, gb_gbgi_params p)
 {
@@ -527,11 +536,13 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
         }
         cnt = s0.w;
     }
-    float inv = cnt > 0.0f ? 1.0f / cnt : 0.0f;
+    float inv = cnt > 0.0f ? 1.0f / cnt : 0.0f, inv_own = 1.0f / gi[3 * v].w;
     gb_vec3 nv = ld3(vox_n, v);
-    gs[3 * v] = indirect_vector(s0, sc.x, nv, inv);
-    gs[3 * v + 1] = indirect_vector(s1, sc.y, nv, inv);
-    gs[3 * v + 2] = indirect_vector(s2, sc.z, nv, inv);
+    /* Plus the emission the voxel's own continuations found (not averaged over the neighbours:
+     * it is as sharp as direct light, a caustic, a lamp's edge). */
+    gs[3 * v] = indirect_vector(s0, sc.x, nv, inv) + indirect_vector(ge[3 * v], ge[3 * v].w, nv, inv_own);
+    gs[3 * v + 1] = indirect_vector(s1, sc.y, nv, inv) + indirect_vector(ge[3 * v + 1], ge[3 * v + 1].w, nv, inv_own);
+    gs[3 * v + 2] = indirect_vector(s2, sc.z, nv, inv) + indirect_vector(ge[3 * v + 2], ge[3 * v + 2].w, nv, inv_own);
 }
 
 /* The irradiance vectors at pos through the tent filter (gb_gbgi_tent_corners) over the voxels

@@ -101,50 +101,6 @@ static int all_finite(const float *rgb, int n)
     return 1;
 }
 
-/* Closed furnace (a cube room, every wall emitting Le from both sides, albedo ρ): the radiance
- * everywhere is Le/(1 − ρ). The graph must neither leak nor double-count: D carries the emission
- * once, W·L the reflections, and Σ_e W[e] estimates ρ. max_depth 4000 lets the transfer run to
- * its early stop (a slice below 1e-6 of the sum: ρ^n < 1e-6 at n ≈ 1400 for ρ = 0.99). Flat
- * walls, so every voxel holds one normal: on curved surfaces voxel sharing has a (documented)
- * bias, since a neighbour's samples cannot cover the sliver of hemisphere its tangent plane
- * hides. Tolerance: 3 seeds of pt at the same spp spread by ~1% (ρ = 0.9) and ~2.5% (ρ = 0.99);
- * the bounds are 2% and 5%. */
-static void gbgi_furnace(float rho, double tol)
-{
-    gb_scene *s = gb_sb_new();
-    const float c[3] = {0, 0, 0}, fwd[3] = {0.3f, 0.2f, -1}, up[3] = {0, 1, 0};
-    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(rho, rho, rho, 0.1f, 0.1f, 0.1f, 1));
-    gb_sb_box_inward(s, 1.0f, m);
-    gb_sb_camera(s, c, fwd, up, 1.2f);
-    gb_sb_finish(s);
-    gb_render_opts o;
-    base_opts(&o, 16, 16, 16, 4000, 11);
-    gb_gbgi_opts g;
-    gbgi_defaults(&g);
-    g.round_spp = 16;
-    gb_gbgi_stats gs;
-    float *rgb = render(s, &o, &g, &gs);
-    double mean = mean_of(rgb, 16 * 16), expect = 0.1 / (1.0 - rho);
-    printf("gbgi furnace rho=%.2f: mean %.4f expect %.4f (%u slices, %llu voxels, %llu records)\n", rho, mean, expect,
-           gs.slices, (unsigned long long)gs.voxels, (unsigned long long)gs.records);
-    assert_true(all_finite(rgb, 16 * 16));
-    assert_true(fabs(mean / expect - 1.0) < tol);
-    free(rgb);
-    gb_sb_free(s);
-}
-
-static void test_gbgi_furnace_rho_09(void **state)
-{
-    NEED_DEVICE(state);
-    gbgi_furnace(0.9f, 0.02);
-}
-
-static void test_gbgi_furnace_rho_099(void **state)
-{
-    NEED_DEVICE(state);
-    gbgi_furnace(0.99f, 0.05);
-}
-
 /* A corrugated sheet: ridges along y of period `period` whose faces slope at +20° and −20°,
  * the whole sheet turned 22.5° about y and 10° about x (so that both faces' normals fall in one
  * normal bucket of the voxel key, DESIGN §4) and centred at `c`; 2·half wide and high. */
@@ -168,6 +124,61 @@ static void corrugated_sheet(gb_scene *s, const float *c, float half, float peri
     }
 }
 
+/* The closed furnace of albedo rho, every surface emitting 0.1 from both sides, seen from eye
+ * along fwd at res², spp in one round (seed); with the corrugated sheet when sheet != 0. */
+static float *furnace_image(float rho, const float *eye, const float *fwd, int res, uint32_t spp, uint64_t seed,
+                            int sheet, gb_gbgi_stats *gs)
+{
+    gb_scene *s = gb_sb_new();
+    const float up[3] = {0, 1, 0}, c[3] = {0, 0, -0.6f};
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(rho, rho, rho, 0.1f, 0.1f, 0.1f, 1));
+    gb_sb_box_inward(s, 1.0f, m);
+    if (sheet)
+        corrugated_sheet(s, c, 0.8f, 0.05f, m);
+    gb_sb_camera(s, eye, fwd, up, 1.2f);
+    gb_sb_finish(s);
+    gb_render_opts o;
+    base_opts(&o, res, res, spp, 4000, seed);
+    gb_gbgi_opts g;
+    gbgi_defaults(&g);
+    g.round_spp = spp;
+    float *rgb = render(s, &o, &g, gs);
+    assert_true(all_finite(rgb, res * res));
+    gb_sb_free(s);
+    return rgb;
+}
+
+/* Closed furnace (a cube room, every wall emitting Le from both sides, albedo ρ): the radiance
+ * everywhere is Le/(1 − ρ). The graph must neither leak nor double-count: D carries the emission
+ * once, W·L the reflections, and Σ_e W[e] estimates ρ. max_depth 4000 lets the transfer run to
+ * its early stop (a slice below 1e-6 of the sum: ρ^n < 1e-6 at n ≈ 1400 for ρ = 0.99). Flat
+ * walls, so every voxel holds one normal (test_gbgi_furnace_corrugated has voxels of two).
+ * Tolerance: 3 seeds of pt at the same spp spread by ~1% (ρ = 0.9) and ~2.5% (ρ = 0.99);
+ * the bounds are 2% and 5%. */
+static void gbgi_furnace(float rho, double tol)
+{
+    const float c[3] = {0, 0, 0}, fwd[3] = {0.3f, 0.2f, -1};
+    gb_gbgi_stats gs;
+    float *rgb = furnace_image(rho, c, fwd, 16, 16, 11, 0, &gs);
+    double mean = mean_of(rgb, 16 * 16), expect = 0.1 / (1.0 - rho);
+    printf("gbgi furnace rho=%.2f: mean %.4f expect %.4f (%u slices, %llu voxels, %llu records)\n", rho, mean, expect,
+           gs.slices, (unsigned long long)gs.voxels, (unsigned long long)gs.records);
+    assert_true(fabs(mean / expect - 1.0) < tol);
+    free(rgb);
+}
+
+static void test_gbgi_furnace_rho_09(void **state)
+{
+    NEED_DEVICE(state);
+    gbgi_furnace(0.9f, 0.02);
+}
+
+static void test_gbgi_furnace_rho_099(void **state)
+{
+    NEED_DEVICE(state);
+    gbgi_furnace(0.99f, 0.05);
+}
+
 /* The closed furnace with a corrugated sheet (faces 40° apart, a period of a third of a voxel)
  * filling the middle of the view: the radiance is still Le/(1 − ρ) everywhere, on both faces.
  * Each voxel on the sheet holds records of both faces, so this tests the coverage of light
@@ -180,19 +191,8 @@ static void corrugated_sheet(gb_scene *s, const float *c, float half, float peri
 static void test_gbgi_furnace_corrugated(void **state)
 {
     NEED_DEVICE(state);
-    gb_scene *s = gb_sb_new();
-    const float eye[3] = {0, 0, 0.9f}, fwd[3] = {0, 0, -1}, up[3] = {0, 1, 0}, c[3] = {0, 0, -0.6f};
-    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(0.9f, 0.9f, 0.9f, 0.1f, 0.1f, 0.1f, 1));
-    gb_sb_box_inward(s, 1.0f, m);
-    corrugated_sheet(s, c, 0.8f, 0.05f, m);
-    gb_sb_camera(s, eye, fwd, up, 1.2f);
-    gb_sb_finish(s);
-    gb_render_opts o;
-    base_opts(&o, 32, 32, 32, 4000, 5);
-    gb_gbgi_opts g;
-    gbgi_defaults(&g);
-    g.round_spp = 32;
-    float *rgb = render(s, &o, &g, NULL);
+    const float eye[3] = {0, 0, 0.9f}, fwd[3] = {0, 0, -1};
+    float *rgb = furnace_image(0.9f, eye, fwd, 32, 32, 5, 1, NULL);
     double sum = 0.0;
     for (int y = 10; y < 22; y++)
         for (int x = 10; x < 22; x++)
@@ -200,10 +200,8 @@ static void test_gbgi_furnace_corrugated(void **state)
                 sum += rgb[3 * (32 * y + x) + k];
     double mean = sum / (3.0 * 144), expect = 0.1 / (1.0 - 0.9);
     printf("gbgi furnace, corrugated sheet: mean %.4f expect %.4f\n", mean, expect);
-    assert_true(all_finite(rgb, 32 * 32));
     assert_true(fabs(mean / expect - 1.0) < 0.02);
     free(rgb);
-    gb_sb_free(s);
 }
 
 static gb_scene *cornell(void)

@@ -501,9 +501,11 @@ static float *covered_light(const gb_records *rec, const gb_graph *gr)
         uint32_t a = gr->vox_rec_off[v], n = gr->vox_rec_off[v + 1] - a, codes[GB_COVER_S];
         gb_vec3 ns[GB_COVER_S];
         uint32_t s = gb_cover_subset(gr->vox_recs, rec->n_oct, a, n, ns, codes);
+        int flat = gb_cover_flat(codes, s);
         for (uint32_t q = a; q < a + n; q++) {
             uint32_t i = gr->vox_recs[q];
-            if (ll[3 * i] == 0.0f && ll[3 * i + 1] == 0.0f && ll[3 * i + 2] == 0.0f)
+            if ((ll[3 * i] == 0.0f && ll[3 * i + 1] == 0.0f && ll[3 * i + 2] == 0.0f) ||
+                (flat && rec->n_oct[i] == codes[0]))
                 continue;
             float f = gb_cover_light(ns, codes, s, rec->n_oct[i], gb_oct_decode(rec->wl_oct[i]));
             for (int c = 0; c < 3; c++)

@@ -205,6 +205,16 @@ GB_FN gb_u32 gb_cover_subset(const GB_GLOBAL gb_u32 *vox_recs, const GB_GLOBAL g
     return s;
 }
 
+/* Whether the subset's normals are all one (the same code): then a record of that normal has a
+ * factor of 1 without a look at its direction. */
+GB_FN int gb_cover_flat(const gb_u32 *codes, gb_u32 s)
+{
+    int flat = 1;
+    for (gb_u32 k = 1; k < s; k++)
+        flat &= codes[k] == codes[0];
+    return flat;
+}
+
 /* The factor of one record's light sample (direction wl; own: the record's normal code). */
 GB_FN float gb_cover_light(const gb_vec3 *ns, const gb_u32 *codes, gb_u32 s, gb_u32 own, gb_vec3 wl)
 {
@@ -218,14 +228,15 @@ GB_FN float gb_cover_light(const gb_vec3 *ns, const gb_u32 *codes, gb_u32 s, gb_
 }
 
 /* v turned by the rotation that takes the unit vector from onto to (about from × to); v itself
- * when they are opposite or equal. The indirect irradiance vectors of a voxel's neighbours are
+ * when they are opposite or within 0.26° (cos > 0.99999: a flat surface's voxels, whose mean
+ * normals differ only by rounding). The indirect irradiance vectors of a voxel's neighbours are
  * turned into its own normal's frame before they are averaged (gb_gbgi_smooth, the tent filter):
  * light that arrived over several bounces is taken to move with the surface, so that a bump's
  * neighbour on its flank does not lend it light from below its horizon. */
 GB_FN gb_vec3 gb_vec3_rotate_between(gb_vec3 v, gb_vec3 from, gb_vec3 to)
 {
     float c = gb_vec3_dot(from, to);
-    if (!(c > -0.999f) || c >= 1.0f)
+    if (!(c > -0.999f) || c > 0.99999f)
         return v;
     gb_vec3 k = gb_vec3_cross(from, to);
     return gb_vec3_add(gb_vec3_add(gb_vec3_scale(v, c), gb_vec3_cross(k, v)),

@@ -263,8 +263,10 @@ __kernel void gb_gbgi_cover(const __global uint *vox_off, const __global uint *v
     gb_vec3 ns[GB_COVER_S];
     uint codes[GB_COVER_S];
     uint s = gb_cover_subset(vox_recs, n_oct, a, n, ns, codes);
+    int flat = gb_cover_flat(codes, s);
     for (uint q = a; q < a + n; q++) {
-        if (p_ll[3 * q] == 0.0f && p_ll[3 * q + 1] == 0.0f && p_ll[3 * q + 2] == 0.0f)
+        if ((p_ll[3 * q] == 0.0f && p_ll[3 * q + 1] == 0.0f && p_ll[3 * q + 2] == 0.0f) ||
+            (flat && n_oct[vox_recs[q]] == codes[0]))
             continue;
         float f = gb_cover_light(ns, codes, s, n_oct[vox_recs[q]], gb_oct_decode(p_wl[q]));
         p_ll[3 * q] *= f;

@@ -496,7 +496,8 @@ static float *covered_light(const gb_records *rec, const gb_graph *gr)
     float *ll = gb_malloc_array(3 * (size_t)rec->count + 3, sizeof(float));
     if (!ll)
         return NULL;
-    memcpy(ll, rec->ll, 3 * sizeof(float) * rec->count);
+    if (rec->count)
+        memcpy(ll, rec->ll, 3 * sizeof(float) * rec->count);
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
         uint32_t a = gr->vox_rec_off[v], n = gr->vox_rec_off[v + 1] - a, codes[GB_COVER_S];
         gb_vec3 ns[GB_COVER_S];

@@ -41,7 +41,7 @@ static const char *const kernel_names[K_COUNT] = {
  * fresh buffers cost page faults on PoCL, where device memory is host memory). */
 enum {
     B_POS, B_NOCT, B_WOOCT, B_MAT, B_ALB, B_WLOCT, B_LL, B_WBOCT, B_INVQB, B_EBTB, B_VOXALB,
-    B_PWL, B_PLL, B_PWB, B_PIQB, B_PEBTB, B_PNODE, B_PEDGE,
+    B_PWL, B_PLL, B_PWB, B_PIQB, B_PEBTB, B_PNODE, B_PEDGE, B_PN,
     B_FIRST, B_CHAIN, B_SBSDF,
     B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
@@ -530,11 +530,11 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     if ((st = mk(dev, b, B_PWL, 4 * (size_t)n, NULL)) || (st = mk(dev, b, B_PLL, 12 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_PWB, 4 * (size_t)n, NULL)) || (st = mk(dev, b, B_PIQB, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_PEBTB, 12 * (size_t)n, NULL)) || (st = mk(dev, b, B_PNODE, 4 * (size_t)n, NULL)) ||
-        (st = mk(dev, b, B_PEDGE, 4 * (size_t)n, NULL)))
+        (st = mk(dev, b, B_PEDGE, 4 * (size_t)n, NULL)) || (st = mk(dev, b, B_PN, 4 * (size_t)n, NULL)))
         goto done;
     a = (arg_list){dev->k[K_PERMUTE], 0, CL_SUCCESS};
-    ARGS(&a, b[B_VOXRECS], b[B_WLOCT], b[B_LL], b[B_WBOCT], b[B_INVQB], b[B_EBTB], b[B_RECNODE], b[B_RECEDGE], b[B_PWL],
-         b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_PEDGE]);
+    ARGS(&a, b[B_VOXRECS], b[B_WLOCT], b[B_LL], b[B_WBOCT], b[B_INVQB], b[B_EBTB], b[B_RECNODE], b[B_RECEDGE],
+         b[B_NOCT], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_PEDGE], b[B_PN]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_PERMUTE], n, "gb_gbgi_permute")) || (st = finish(dev)))
@@ -593,8 +593,8 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_WEIGHTS], 0, CL_SUCCESS};
     ARGS(&a, b[B_NODEVOX], b[B_NODEOFF], b[B_VOXOFF], b[B_VOXN], b[B_VOXALB], b[B_VOXK], b[B_VKEYS], dev->materials,
-         b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PEDGE], b[B_EDGEPOS], b[B_WOFF], b[B_VOXRECS],
-         b[B_NOCT], b[B_W], b[B_D]);
+         b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PEDGE], b[B_EDGEPOS], b[B_WOFF], b[B_PN],
+         b[B_W], b[B_D]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_WEIGHTS], nn, "gb_gbgi_weights")))
@@ -662,7 +662,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
 
     /* Light-sample coverage (common/gbgi.h), then the irradiance vectors of the linear gather. */
     a = (arg_list){dev->k[K_COVER], 0, CL_SUCCESS};
-    ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_PWL], b[B_PLL]);
+    ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_PN], b[B_PWL], b[B_PLL]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_COVER], nv, "gb_gbgi_cover")))
@@ -673,7 +673,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     a = (arg_list){dev->k[K_IRRADIANCE], 0, CL_SUCCESS};
     ARGS(&a, b[B_VOXOFF], b[B_PWL], b[B_PLL], b[B_PWB], b[B_PIQB], b[B_PEBTB], b[B_PNODE], b[B_L], b[B_VOXN],
-         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_NOCT], b[B_G], b[B_GI], b[B_GC], b[B_GE]);
+         b[B_VOXALB], b[B_VKEYS], dev->materials, b[B_VOXRECS], b[B_ROCT], b[B_PN], b[B_G], b[B_GI], b[B_GC], b[B_GE]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_IRRADIANCE], nv, "gb_gbgi_irradiance")))

@@ -228,9 +228,10 @@ __kernel void gb_gbgi_edge_layout(const __global ulong *ekeys, const __global ui
 __kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint *wl_oct, const __global float *ll,
                               const __global uint *wb_oct, const __global float *inv_qb,
                               const __global uint *ebtb, const __global uint *rec_node,
-                              const __global uint *rec_edge, __global uint *p_wl, __global float *p_ll,
-                              __global uint *p_wb, __global float *p_iqb, __global uint *p_ebtb,
-                              __global uint *p_node, __global uint *p_edge, gb_gbgi_params p)
+                              const __global uint *rec_edge, const __global uint *n_oct, __global uint *p_wl,
+                              __global float *p_ll, __global uint *p_wb, __global float *p_iqb,
+                              __global uint *p_ebtb, __global uint *p_node, __global uint *p_edge,
+                              __global uint *p_n, gb_gbgi_params p)
 {
     uint q = get_global_id(0);
     if (q >= p.num_records)
@@ -247,6 +248,7 @@ __kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint
     p_ebtb[3 * q + 2] = ebtb[3 * i + 2];
     p_node[q] = rec_node[i];
     p_edge[q] = rec_edge[i];
+    p_n[q] = n_oct[i];
 }
 
 /* Light-sample coverage (gb_cover_light), once per voxel on its records in CSR order: p_ll scaled
@@ -254,7 +256,8 @@ __kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint
  * unscaled values) and before the irradiance vectors and the gather. Reads: vox_off, vox_recs,
  * n_oct, p_wl. */
 __kernel void gb_gbgi_cover(const __global uint *vox_off, const __global uint *vox_recs, const __global uint *n_oct,
-                            const __global uint *p_wl, __global float *p_ll, gb_gbgi_params p)
+                            const __global uint *p_n, const __global uint *p_wl, __global float *p_ll,
+                            gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -266,9 +269,9 @@ __kernel void gb_gbgi_cover(const __global uint *vox_off, const __global uint *v
     int flat = gb_cover_flat(codes, s);
     for (uint q = a; q < a + n; q++) {
         if ((p_ll[3 * q] == 0.0f && p_ll[3 * q + 1] == 0.0f && p_ll[3 * q + 2] == 0.0f) ||
-            (flat && n_oct[vox_recs[q]] == codes[0]))
+            (flat && p_n[q] == codes[0]))
             continue;
-        float f = gb_cover_light(ns, codes, s, n_oct[vox_recs[q]], gb_oct_decode(p_wl[q]));
+        float f = gb_cover_light(ns, codes, s, p_n[q], gb_oct_decode(p_wl[q]));
         p_ll[3 * q] *= f;
         p_ll[3 * q + 1] *= f;
         p_ll[3 * q + 2] *= f;
@@ -294,8 +297,7 @@ __kernel void gb_gbgi_node_voxel(const __global uint *node_off, __global uint *n
  *   W[e,b] += 1/N f_v(ω_b, ω_B,i)|cos|/q_B,i · T_i      for the edge e of record i.
  * Reads: the record fields permuted into voxel (CSR) order, so that voxel v's records are the
  * contiguous range vox_off[v] .. vox_off[v+1] in record order (p_ebtb: Eb and T as 6 halves),
- * edge_pos, w_off, each record's normal (n_oct through vox_recs). Writes: d[node], w (zeroed by
- * the host). Each work-item owns its bin b of
+ * edge_pos, w_off, p_n (the records' normals). Writes: d[node], w (zeroed by the host). Each work-item owns its bin b of
  * every edge of v and sums in record order: no atomics, deterministic. */
 __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global uint *node_off,
                               const __global uint *vox_off, const __global float *vox_n,
@@ -304,8 +306,8 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
                               const __global uint *p_wl, const __global float *p_ll, const __global uint *p_wb,
                               const __global float *p_iqb, const __global half *p_ebtb,
                               const __global uint *p_edge, const __global uint *edge_pos,
-                              const __global uint *w_off, const __global uint *vox_recs, const __global uint *n_oct,
-                              __global float4 *w, __global float4 *d, gb_gbgi_params p)
+                              const __global uint *w_off, const __global uint *p_n, __global float4 *w,
+                              __global float4 *d, gb_gbgi_params p)
 {
     uint node = get_global_id(0);
     if (node >= p.num_nodes)
@@ -321,7 +323,7 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
     gb_frame f;
     gb_bsdf_wo fwo;
     for (uint q = a; q < z; q++) {
-        uint nc = n_oct[vox_recs[q]];
+        uint nc = p_n[q];
         if (q == a || nc != code) { /* a new normal (once on a flat surface) */
             code = nc;
             f = gb_frame_from_normal(gb_oct_decode(nc));
@@ -412,7 +414,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
                                  const __global float4 *l, const __global float *vox_n,
                                  const __global float *vox_alb, const __global ulong *vkeys,
                                  const __global gb_material *materials, const __global uint *vox_recs,
-                                 const __global uchar *oct, const __global uint *n_oct, __global float4 *g,
+                                 const __global uchar *oct, const __global uint *p_n, __global float4 *g,
                                  __global float4 *gi, __global float4 *gc, __global float4 *ge, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
@@ -440,7 +442,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         if (node != GB_ID_NONE)
             ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
         /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
-        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(n_oct[vox_recs[q]]), wb), 0.0f), ww = 1.0f, wo = ci;
+        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(p_n[q]), wb), 0.0f), ww = 1.0f, wo = ci;
 #ifndef GB_LAMBERT_ONLY
         if (split) {
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));

@@ -183,10 +183,10 @@ GB_FN float gb_reuse_cos_over_q(float cos_abs, float inv_q) { return gb_fminf(co
  * own surface: one below it is stored as zero (pass 1 traces no shadow ray into the surface).
  * Where the records' normals differ (bumps, facets, a terminator), a light direction near their
  * horizons is one that only some of them could see, and the primary gather's average over all of
- * them darkens every pixel that sees it (mesh_100k: its terminator 5-8% too dark). Each light
- * sample is weighed by the inverse of the share of the voxel's records that could have seen
- * it: (s+1)/(1 + #{k : n_k·ω_L > 0}) over a fixed subset of s ≤ GB_COVER_S of the voxel's
- * records and the record itself. The sum over the records is then the light over the union of
+ * them darkens every pixel that sees it (mesh_100k: 32-pixel blocks of its bumps 4-8% too
+ * dark, in direct light too). Each light sample is weighed by the inverse of the share of the
+ * voxel's records that could have seen it: (s+1)/(1 + #{k : n_k·ω_L > 0}) over a fixed subset
+ * of s ≤ GB_COVER_S of the voxel's records and the record itself. The sum over the records is then the light over the union of
  * their hemispheres. A voxel whose subset shares the record's normal (the same octahedral code:
  * any flat surface) keeps a factor of exactly 1. The transfer (gb_gbgi_weights) evaluates each
  * record in its own frame and needs no such factor. */

@@ -253,8 +253,8 @@ __kernel void gb_gbgi_permute(const __global uint *vox_recs, const __global uint
 
 /* Light-sample coverage (gb_cover_light), once per voxel on its records in CSR order: p_ll scaled
  * in place after the transfer (whose weights evaluate each record in its own frame and read the
- * unscaled values) and before the irradiance vectors and the gather. Reads: vox_off, vox_recs,
- * n_oct, p_wl. */
+ * unscaled values) and before the irradiance vectors and the gather. Reads: vox_off, vox_recs and
+ * n_oct (the subset's normals), p_n (each record's, in CSR order), p_wl. */
 __kernel void gb_gbgi_cover(const __global uint *vox_off, const __global uint *vox_recs, const __global uint *n_oct,
                             const __global uint *p_n, const __global uint *p_wl, __global float *p_ll,
                             gb_gbgi_params p)

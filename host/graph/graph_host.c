@@ -532,10 +532,10 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
 
 /* Irradiance vectors of every voxel (common/gbgi.h): GV floats per voxel, the direct ones
  * g[GV·v + 3c + k] (light samples, ll: scaled by covered_light, of the voxel's own records),
- * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential:
- * continuations times L or the emission they found) averaged over the records of its 3×3×3
- * neighbourhood that see the light alike, each neighbour's turned into v's normal frame (x: the
- * voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), and g[GV·v + 21] = 1 for a mostly
+ * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential):
+ * continuations times L averaged over the records of its 3×3×3 neighbourhood that see the light
+ * alike, each neighbour's turned into v's normal frame (x: the voxel index; its own alone with
+ * GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found, and g[GV·v + 21] = 1 for a mostly
  * diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */

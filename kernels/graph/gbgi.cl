@@ -297,8 +297,9 @@ __kernel void gb_gbgi_node_voxel(const __global uint *node_off, __global uint *n
  *   W[e,b] += 1/N f_v(ω_b, ω_B,i)|cos|/q_B,i · T_i      for the edge e of record i.
  * Reads: the record fields permuted into voxel (CSR) order, so that voxel v's records are the
  * contiguous range vox_off[v] .. vox_off[v+1] in record order (p_ebtb: Eb and T as 6 halves),
- * edge_pos, w_off, p_n (the records' normals). Writes: d[node], w (zeroed by the host). Each work-item owns its bin b of
- * every edge of v and sums in record order: no atomics, deterministic. */
+ * edge_pos, w_off, p_n (the records' normals). Writes: d[node], w (zeroed by the host). Each
+ * work-item owns its bin b of every edge of v and sums in record order: no atomics,
+ * deterministic. */
 __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global uint *node_off,
                               const __global uint *vox_off, const __global float *vox_n,
                               const __global float *vox_alb, const __global uint *vox_k,
@@ -397,17 +398,18 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
         part[get_group_id(0)] = scratch[0];
 }
 
-/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer, in two parts: the
- * direct one (light samples, and emission that continuations found) g[3v + c] = G_c, and the
- * indirect one (continuations times the transfer's L) gi[3v + c] as a sum, with gi[3v].w the
- * voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of its lit
- * records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys; gb_gbgi_smooth then averages the
- * indirect ones over the neighbourhood into gs). A mostly
+/* Irradiance vectors (common/gbgi.h), once per voxel after the transfer: the direct ones (the
+ * light samples, scaled by gb_gbgi_cover) g[3v + c] = G_c, and the sums that gb_gbgi_smooth makes
+ * the indirect (T, c) of: gi[3v + c] the continuations times the transfer's L in world
+ * directions, with gi[3v].w the voxel's record count, gi[3v + 1].w its split flag and
+ * gi[3v + 2].w the number of its lit records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys);
+ * gc[v] the same at each record's own cosine; ge[3v + c] the emission continuations found, in
+ * world directions (xyz) and at the own cosine (w). A mostly
  * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
- * the diffuse coupling g(n_v·ω) and marks g[3v].w = 1: its pixels gather the diffuse lobe from
- * it and the glossy lobe sample by sample. Reads: the permuted records of the voxel, l, the
- * voxel's normal, albedo, key and material, and each record's oct through vox_recs. Writes: g,
- * gi. */
+ * the diffuse coupling g(n_v·ω) (g(cos) at the record's own normal for the own-cosine sums) and
+ * marks g[3v].w = 1: its pixels gather the diffuse lobe from it and the glossy lobe sample by
+ * sample. Reads: the permuted records of the voxel (p_n their normals), l, the voxel's normal,
+ * albedo, key and material, and each record's oct through vox_recs. Writes: g, gi, gc, ge. */
 __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global uint *p_wl, const __global float *p_ll,
                                  const __global uint *p_wb, const __global float *p_iqb,
                                  const __global half *p_ebtb, const __global uint *p_node,
@@ -639,8 +641,8 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
     gb_vec3 nx = gb_oct_decode(query ? q_noct[q] : n_oct[r]);
     gb_bsdf fx = sbsdf[j];
     gb_vec3 tc = ld3(chain, j);
-    gb_vec3 gd[3];
-    float4 ge[3];
+    gb_vec3 gd[3] = {gb_v3s(0.0f), gb_v3s(0.0f), gb_v3s(0.0f)};
+    float4 ge[3] = {(float4)(0.0f), (float4)(0.0f), (float4)(0.0f)};
     /* The filtered irradiance vectors, where they are used: Lambert samples, split voxels. */
     if (!(p.flags & GB_GBGI_EXACT_GATHER) && ((fx.flags & GB_BSDF_LAMBERT) || g[3 * v].w != 0.0f))
         irradiance_filtered(g, gs, gi, vkeys, vtable, vslot_ids, vox_n, vmask, &p,

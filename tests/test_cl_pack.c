@@ -187,8 +187,9 @@ static void test_refine_test_level_and_power(void **state)
 }
 
 /* gb_gbgi_refine_voxel: a voxel whose records are all lit through their continuations but
- * directly lit on one side only (light through gaps) splits on the direct counts; one that
- * agrees on both does not; the caller's arrays are left as they were. */
+ * directly lit on one side only (light through gaps) splits on the direct counts; one whose
+ * continuations find an occluder nearby on one side only (gb_gbgi_record_near) splits on those;
+ * one that agrees on all three does not; the caller's arrays are left as they were. */
 static void test_refine_voxel_tests_direct_light_too(void **state)
 {
     (void)state;
@@ -198,11 +199,14 @@ static void test_refine_voxel_tests_direct_light_too(void **state)
     memcpy(c, cnt, sizeof c);
     memcpy(l, lit, sizeof l);
     memcpy(d, direct, sizeof d);
-    assert_true(gb_gbgi_refine_voxel(c, l, d));
+    const gb_u32 none[8] = {0};
+    assert_true(gb_gbgi_refine_voxel(c, l, d, none));
     assert_memory_equal(c, cnt, sizeof c);
     assert_memory_equal(l, lit, sizeof l);
     assert_memory_equal(d, direct, sizeof d);
-    assert_false(gb_gbgi_refine_voxel(c, l, even));
+    assert_false(gb_gbgi_refine_voxel(c, l, even, none));
+    assert_true(gb_gbgi_refine_voxel(c, l, even, direct));
+    assert_false(gb_gbgi_refine_voxel(c, l, even, even));
 }
 
 int main(void)

@@ -98,20 +98,23 @@ static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid
                                uint64_t **vkeys)
 {
     uint32_t n = rec->count, nv = gr->num_voxels;
-    /* Per voxel: records, lit records and directly lit records (own light sample) per octant. */
-    uint32_t *cnt = gb_calloc((size_t)nv * 24 + 24, sizeof(uint32_t));
+    /* Per voxel and octant: records, lit records, directly lit records (own light sample) and
+     * records whose continuation hit a surface nearby (gb_gbgi_record_near). */
+    uint32_t *cnt = gb_calloc((size_t)nv * 32 + 32, sizeof(uint32_t));
     if (!cnt)
         return gb_errorf(GB_NOMEM, "gbgi: out of host memory for the refinement test of %u voxels", nv);
     for (uint32_t i = 0; i < n; i++) {
         uint32_t k, v = gr->rec_voxel[i];
         gb_gbgi_voxel_key_octant(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]), rec->mat[i] & GB_REC_MAT_MASK, 0u,
                                  &k);
-        uint32_t *c = &cnt[24 * (size_t)v];
+        uint32_t *c = &cnt[32 * (size_t)v];
         c[k]++;
         if (gb_gbgi_record_lit(rec->ll, rec->mat, i, n))
             c[8 + k]++;
         if (gb_gbgi_record_direct(rec->ll, i))
             c[16 + k]++;
+        if (gb_gbgi_record_near(grid, rec->pos, rec->mat, i, n))
+            c[24 + k]++;
     }
     uint8_t *split = gb_malloc_array(nv ? nv : 1, 1);
     if (!split) {
@@ -120,7 +123,8 @@ static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid
     }
     uint32_t any = 0;
     for (uint32_t v = 0; v < nv; v++) {
-        split[v] = (uint8_t)gb_gbgi_refine_voxel(&cnt[24 * (size_t)v], &cnt[24 * (size_t)v + 8], &cnt[24 * (size_t)v + 16]);
+        const uint32_t *c = &cnt[32 * (size_t)v];
+        split[v] = (uint8_t)gb_gbgi_refine_voxel(c, c + 8, c + 16, c + 24);
         any += split[v];
     }
     gb_free(cnt);

@@ -424,6 +424,28 @@ GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *
     return (mat[i] & GB_REC_HAS_NEXT) && i + 1u < n && gb_gbgi_record_direct(ll, i + 1u);
 }
 
+/* Whether record i's continuation found its next record (a non-specular hit) within
+ * GB_GBGI_NEAR cells of the record's voxel (cell edge h at its level, gb_gbgi_voxel_cell):
+ * what occluders as close as the voxel itself look like (the underside of a shelf, a corner,
+ * a contact gap). pos: 3 floats per record. Squared lengths, products only, as the keys. */
+#ifndef GB_GBGI_NEAR
+#define GB_GBGI_NEAR 1.0f
+#endif
+GB_FN int gb_gbgi_record_near(const gb_gbgi_params *p, const GB_GLOBAL float *pos, const GB_GLOBAL gb_u32 *mat,
+                              gb_u32 i, gb_u32 n)
+{
+    if (!(mat[i] & GB_REC_HAS_NEXT) || i + 1u >= n)
+        return 0;
+    gb_u32 level;
+    float cx, cy, cz;
+    gb_vec3 a = gb_v3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    if (!gb_gbgi_voxel_cell(p, a, 0u, &level, &cx, &cy, &cz))
+        return 0;
+    float h = GB_GBGI_NEAR * p->h0 * gb_pow2f((int)level);
+    float dx = pos[3 * i + 3] - a.x, dy = pos[3 * i + 4] - a.y, dz = pos[3 * i + 5] - a.z;
+    return dx * dx + dy * dy + dz * dz < h * h;
+}
+
 GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 {
     /* χ² quantiles at p = 0.01 for 1..7 degrees of freedom, × 16 and rounded. */
@@ -460,13 +482,17 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 
 /* A record's refinement byte (gb_gbgi_keys): bits 0-2 its octant in its voxel, GB_OCT_LIT when
  * it is lit (gb_gbgi_record_lit), GB_OCT_DIRECT when its own light sample found the light
- * (gb_gbgi_record_direct). */
+ * (gb_gbgi_record_direct), GB_OCT_NEAR when its continuation hit a surface within a cell
+ * (gb_gbgi_record_near). */
 #define GB_OCT_LIT 8u
 #define GB_OCT_DIRECT 16u
+#define GB_OCT_NEAR 32u
 
-/* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit) and
- * directly lit ones (GB_OCT_DIRECT); either test splits it. The arrays are left as they were. */
-GB_FN int gb_gbgi_refine_voxel(const gb_u32 *cnt, const gb_u32 *lit, const gb_u32 *direct)
+/* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit),
+ * directly lit ones (GB_OCT_DIRECT) and those whose continuation hit a surface nearby
+ * (GB_OCT_NEAR, gb_gbgi_record_near); any of the three tests splits it. The arrays are left as
+ * they were. */
+GB_FN int gb_gbgi_refine_voxel(const gb_u32 *cnt, const gb_u32 *lit, const gb_u32 *direct, const gb_u32 *near)
 {
     gb_u32 c[8], l[8];
     for (int k = 0; k < 8; k++) {
@@ -478,6 +504,12 @@ GB_FN int gb_gbgi_refine_voxel(const gb_u32 *cnt, const gb_u32 *lit, const gb_u3
     for (int k = 0; k < 8; k++) {
         c[k] = cnt[k];
         l[k] = direct[k];
+    }
+    if (gb_gbgi_refine_test(c, l))
+        return 1;
+    for (int k = 0; k < 8; k++) {
+        c[k] = cnt[k];
+        l[k] = near[k];
     }
     return gb_gbgi_refine_test(c, l);
 }

@@ -83,16 +83,19 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
         atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_KEY_RANGE);
     keys[i] = k;
     /* For the refinement test (oct not NULL): the record's octant, bit 3 when it is lit, bit 4
-     * (GB_OCT_DIRECT) when its own light sample is. */
+     * (GB_OCT_DIRECT) when its own light sample is, bit 5 (GB_OCT_NEAR) when its continuation
+     * hit a surface within a cell. */
     if (oct)
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
-                         (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u));
+                         (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u) |
+                         (gb_gbgi_record_near(&p, pos, mat, i, p.num_records) ? GB_OCT_NEAR : 0u));
 }
 
 /* Refinement counts (gb_gbgi_refine_voxel): per record, one more in its voxel's octant (low 32
  * bits of cnt[16v + k]) and, when it is lit, one more lit there (high 32 bits), one 64-bit
- * integer atomic per record, and one more directly lit (cnt[16v + 8 + k]) when it is, so the
- * counts do not depend on the order. Reads: rec_voxel, oct (gb_gbgi_keys). Writes: cnt (zeroed
+ * integer atomic per record, and in one more atomic one more directly lit (low 32 bits of
+ * cnt[16v + 8 + k]) and one more near (high 32 bits) when it is, so the counts do not depend
+ * on the order. Reads: rec_voxel, oct (gb_gbgi_keys). Writes: cnt (zeroed
  * by the host). */
 __kernel void gb_gbgi_refine_count(const __global uint *rec_voxel, const __global uchar *oct,
                                    __global ulong *cnt, gb_gbgi_params p)
@@ -102,8 +105,8 @@ __kernel void gb_gbgi_refine_count(const __global uint *rec_voxel, const __globa
         return;
     uint o = oct[i], v = rec_voxel[i];
     atom_add(&cnt[16 * v + (o & 7u)], 1UL + ((ulong)((o & GB_OCT_LIT) != 0u) << 32));
-    if (o & GB_OCT_DIRECT)
-        atom_inc(&cnt[16 * v + 8 + (o & 7u)]);
+    if (o & (GB_OCT_DIRECT | GB_OCT_NEAR))
+        atom_add(&cnt[16 * v + 8 + (o & 7u)], (ulong)((o & GB_OCT_DIRECT) != 0u) + ((ulong)((o & GB_OCT_NEAR) != 0u) << 32));
 }
 
 /* The test per voxel (gb_gbgi_refine_voxel): split[v] = 1 when its octants disagree; status[0]
@@ -115,14 +118,15 @@ __kernel void gb_gbgi_refine_flags(const __global ulong *cnt, __global uchar *sp
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
         return;
-    uint c[8], l[8], d[8];
+    uint c[8], l[8], d[8], nr[8];
     for (int k = 0; k < 8; k++) {
         ulong x = cnt[16 * v + k];
         c[k] = (uint)x;
         l[k] = (uint)(x >> 32);
         d[k] = (uint)cnt[16 * v + 8 + k];
+        nr[k] = (uint)(cnt[16 * v + 8 + k] >> 32);
     }
-    int s = gb_gbgi_refine_voxel(c, l, d);
+    int s = gb_gbgi_refine_voxel(c, l, d, nr);
     split[v] = (uchar)s;
     if (s)
         atomic_inc(status);

@@ -573,6 +573,10 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
                 ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
+            if (!(rec->mat[i] & GB_REC_CHAIN_EMIT)) { /* found directly: averaged as bounce light */
+                ind = gb_vec3_add(ind, em);
+                em = gb_v3s(0.0f);
+            }
             float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(rec->n_oct[i]), wb), 0.0f), ww = 1.0f, wo = ci;
             if (split) {
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));

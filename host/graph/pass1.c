@@ -126,8 +126,11 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 *emit = gb_vec3_add(*emit, c); /* T = 1, w = 1: the camera ray's own hit */
             else if (prev == GB_ID_NONE)
                 *pix = gb_vec3_add(*pix, c);
-            else
+            else {
                 add3(rec->eb, prev, c);
+                if (last != LAST_RECORD)
+                    rec->mat[prev] |= GB_REC_CHAIN_EMIT;
+            }
         }
         if (depth >= o->max_depth)
             break;
@@ -158,10 +161,12 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                             float w = ls.delta ? 1.0f : gb_mis_power(ls.pdf, gb_bsdf_pdf(&sf.bsdf, wo, wl));
                             gb_vec3 c = gb_vec3_scale(gb_vec3_mul(gb_vec3_mul(T, f), ls.Li),
                                                       gb_fabsf(wl.z) * w / ls.pdf);
-                            if (prev == GB_ID_NONE)
+                            if (prev == GB_ID_NONE) {
                                 *pix = gb_vec3_add(*pix, c);
-                            else
+                            } else {
                                 add3(rec->eb, prev, c);
+                                rec->mat[prev] |= GB_REC_CHAIN_EMIT;
+                            }
                         }
                     }
                 }

@@ -141,6 +141,7 @@ GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min)
 /* Record flags (bits 16.. of a record's material word; the low 16 bits are the material id). */
 #define GB_REC_HAS_NEXT (1u << 16) /* the continuation reached the next record (index + 1) */
 #define GB_REC_PRIMARY (1u << 17)  /* first non-specular vertex of a camera path */
+#define GB_REC_CHAIN_EMIT (1u << 18) /* its Eb holds light found through a specular chain */
 #define GB_REC_MAT_MASK 0xffffu
 
 /* A pixel sample's first record is a camera-only ("query") record, index q in the round's query
@@ -487,6 +488,7 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 #define GB_OCT_LIT 8u
 #define GB_OCT_DIRECT 16u
 #define GB_OCT_NEAR 32u
+#define GB_OCT_CHAIN 64u
 
 /* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit),
  * directly lit ones (GB_OCT_DIRECT) and those whose continuation hit a surface nearby

@@ -88,7 +88,8 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     if (oct)
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
                          (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u) |
-                         (gb_gbgi_record_near(&p, pos, mat, i, p.num_records) ? GB_OCT_NEAR : 0u));
+                         (gb_gbgi_record_near(&p, pos, mat, i, p.num_records) ? GB_OCT_NEAR : 0u) |
+                         ((mat[i] & GB_REC_CHAIN_EMIT) ? GB_OCT_CHAIN : 0u));
 }
 
 /* Refinement counts (gb_gbgi_refine_voxel): per record, one more in its voxel's octant (low 32
@@ -447,6 +448,14 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         uint node = p_node[q];
         if (node != GB_ID_NONE)
             ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
+        /* Emission the continuation found directly (no specular chain between: light that
+         * BSDF sampling found, MIS-weighted against the light samples) is as smooth as the
+         * bounce light and is averaged over the neighbourhood with it; light found through a
+         * chain (a caustic) stays the voxel's own (ge). */
+        if (!(oct[vox_recs[q]] & GB_OCT_CHAIN)) {
+            ind = gb_vec3_add(ind, em);
+            em = gb_v3s(0.0f);
+        }
         /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
         float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(p_n[q]), wb), 0.0f), ww = 1.0f, wo = ci;
 #ifndef GB_LAMBERT_ONLY

@@ -297,9 +297,10 @@ static void test_cmd_devices_and_bench_kernels_run(void **state)
     char *text = NULL;
     size_t size = 0;
     assert_int_equal(gb_file_read_all(json, &text, &size), GB_OK);
-    const char *names[] = {"\"voxel_insert\"", "\"voxel_lookup\"", "\"scan\"", "\"compact\"", "\"edge_insert\"",
-                           "\"csr_build\"", "\"segmented_sum\"", "\"transfer_sweep\"", "\"copy_gbytes_per_s\"",
-                           "\"ratio_to_copy\"", "\"host_reference_items_per_s\"", "\"platform\""};
+    const char *names[] = {"\"voxel_insert\"", "\"voxel_lookup\"", "\"scan\"", "\"compact\"", "\"voxel_ids\"",
+                           "\"edge_insert\"", "\"csr_build\"", "\"segmented_sum\"", "\"transfer_sweep\"",
+                           "\"copy_gbytes_per_s\"", "\"ratio_to_copy\"", "\"host_reference_items_per_s\"",
+                           "\"platform\""};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         assert_non_null(strstr(text, names[i]));
     gb_free(text);

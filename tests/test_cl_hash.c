@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: MIT */
 /* Voxel and edge hash tables on the device against the serial reference (tests/support/ref_graph.c).
- * Dense ids are numbered by first occurrence on both sides, so ids, dense keys and counts must be
- * equal exactly; that also makes them bit-identical across runs and work-group sizes. */
+ * Dense ids are canonical on both sides (the keys in order of fmix64, DESIGN §4: they depend on
+ * the set of keys only), so ids, dense keys and counts must be equal exactly; that also makes
+ * them bit-identical across runs, work-group sizes, capacities and orders of the keys. */
 #include "support/cl_fixture.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "cl/buffer.h"
@@ -19,8 +21,15 @@ typedef struct result {
     uint32_t *ids;
     uint64_t *dense;
     uint32_t count;
+    uint32_t capacity; /* the table's final capacity (after gb_cl_hash_unique's retries) */
     gb_status st;
 } result;
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
 
 static void result_free(result *r)
 {
@@ -29,9 +38,11 @@ static void result_free(result *r)
     memset(r, 0, sizeof *r);
 }
 
-/* Runs insert (fixed capacity), compact and lookup of keys[0..n); the lookup must give the same
- * ids as the compaction. capacity 0 means gb_cl_hash_unique (automatic size and retries). */
-static result run_device(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity)
+/* Runs insert, compact and lookup of keys[0..n) at a fixed capacity, or with unique set
+ * gb_cl_hash_unique from that capacity (0: automatic) with its retries; the lookup must give the
+ * same ids as the compaction. */
+static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity,
+                            int unique)
 {
     result r = {0};
     gb_cl_graph *g = NULL;
@@ -49,8 +60,8 @@ static result run_device(gb_cl_context *ctx, size_t local, const uint64_t *keys,
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &ids), GB_OK);
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &ids2), GB_OK);
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 8u, NULL, &dense), GB_OK);
-    if (capacity == 0) {
-        r.st = gb_cl_hash_unique(g, kb, n, 0, &h, ids, dense, &r.count);
+    if (unique) {
+        r.st = gb_cl_hash_unique(g, kb, n, capacity, &h, ids, dense, &r.count);
     } else {
         assert_int_equal(gb_cl_hash_init(g, capacity, &h), GB_OK);
         r.st = gb_cl_hash_insert(g, &h, kb, n, slots);
@@ -63,6 +74,7 @@ static result run_device(gb_cl_context *ctx, size_t local, const uint64_t *keys,
         assert_int_equal(gb_cl_buffer_read(ctx, ids2, (size_t)n * 4u, ids_lookup), GB_OK);
         assert_int_equal(gb_cl_buffer_read(ctx, dense, (size_t)r.count * 8u, r.dense), GB_OK);
         assert_memory_equal(r.ids, ids_lookup, (size_t)n * 4u);
+        r.capacity = h.capacity;
     }
     gb_cl_hash_cleanup(g, &h);
     gb_cl_buffer_release(ctx, &dense);
@@ -75,18 +87,35 @@ static result run_device(gb_cl_context *ctx, size_t local, const uint64_t *keys,
     return r;
 }
 
-/* Device result against the reference: counts, ids and dense keys equal. */
+/* capacity 0 means gb_cl_hash_unique (automatic size and retries). */
+static result run_device(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity)
+{
+    return run_device_as(ctx, local, keys, n, capacity, capacity == 0);
+}
+
+/* Device result against the reference (its full status at the device's capacity): counts, ids
+ * and dense keys equal, and the ids a bijection onto 0..count-1. */
 static void check_against_ref(const uint64_t *keys, uint32_t n, const result *r)
 {
     uint32_t *ids = gb_calloc(n ? n : 1, sizeof *ids);
     uint64_t *dense = gb_calloc(n ? n : 1, sizeof *dense);
     uint32_t count = 0;
-    assert_int_equal(gb_ref_unique(keys, n, ids, dense, &count), GB_OK);
     assert_int_equal(r->st, GB_OK);
+    assert_int_equal(gb_ref_unique(keys, n, r->capacity, ids, dense, &count), GB_OK);
     assert_int_equal(r->count, count);
     assert_memory_equal(r->ids, ids, (size_t)n * 4u);
     if (count)
         assert_memory_equal(r->dense, dense, (size_t)count * 8u);
+    /* A bijection: every keyed record's id names its key, and the dense keys are distinct. */
+    for (uint32_t i = 0; i < n; i++)
+        if (keys[i] != GB_KEY_EMPTY) {
+            assert_true(r->ids[i] < r->count);
+            assert_true(r->dense[r->ids[i]] == keys[i]);
+        }
+    memcpy(dense, r->dense, (size_t)count * 8u);
+    qsort(dense, count, sizeof *dense, cmp_u64);
+    for (uint32_t j = 1; j < count; j++)
+        assert_true(dense[j - 1] < dense[j]);
     gb_free(ids);
     gb_free(dense);
 }
@@ -110,7 +139,7 @@ static uint64_t *random_keys(uint32_t n, uint32_t distinct, uint64_t seed)
         uint32_t j = i < distinct ? i : (uint32_t)(gb_mix64(seed ^ (0xabcdefULL + i)) % distinct);
         keys[i] = pool[j];
     }
-    /* Shuffle so that first occurrences are spread through the array. */
+    /* Shuffle, so that the records' order is neither the pool's nor the table's. */
     for (uint32_t i = n; i > 1; i--) {
         uint32_t j = (uint32_t)(gb_mix64(seed + 77u * i) % i);
         uint64_t t = keys[i - 1];
@@ -157,6 +186,30 @@ static void test_voxel_insert_bit_identical_across_runs_and_local_sizes(void **s
         assert_memory_equal(r.dense, r0.dense, (size_t)r.count * 8u);
         result_free(&r);
     }
+    /* Other capacities (a larger table, and gb_cl_hash_unique's own size): the same ids. */
+    const uint32_t caps[] = {1u << 17, 0};
+    for (int i = 0; i < 2; i++) {
+        result r = run_device(ctx, 64, keys, n, caps[i]);
+        assert_int_equal(r.st, GB_OK);
+        assert_int_equal(r.count, r0.count);
+        assert_memory_equal(r.ids, r0.ids, (size_t)n * 4u);
+        assert_memory_equal(r.dense, r0.dense, (size_t)r.count * 8u);
+        result_free(&r);
+    }
+    /* The same keys in reverse order: the same dense keys, and each record the same id (the
+     * ids depend on the set of keys, not on their order or on which record came first). */
+    uint64_t *rev = gb_malloc_array(n, sizeof *rev);
+    assert_non_null(rev);
+    for (uint32_t i = 0; i < n; i++)
+        rev[i] = keys[n - 1u - i];
+    result r = run_device(ctx, 64, rev, n, 1u << 15);
+    assert_int_equal(r.st, GB_OK);
+    assert_int_equal(r.count, r0.count);
+    assert_memory_equal(r.dense, r0.dense, (size_t)r.count * 8u);
+    for (uint32_t i = 0; i < n; i++)
+        assert_int_equal(r.ids[i], r0.ids[n - 1u - i]);
+    result_free(&r);
+    gb_free(rev);
     result_free(&r0);
     gb_free(keys);
 }
@@ -171,10 +224,28 @@ static void test_voxel_insert_reports_full_table_and_unique_retries(void **state
     result r = run_device(ctx, 64, keys, n, 1024);
     assert_int_equal(r.st, GB_TABLE_FULL);
     result_free(&r);
-    /* Exactly full (1024 distinct keys in 1024 slots) still works: the probe visits every slot. */
+    /* Exactly full (1024 distinct keys in 1024 slots): every key finds room (the probe visits
+     * every slot, so the insert passes), but with no empty slot no cluster has a first slot:
+     * the compaction reports the table full, without hanging, as the reference does. */
     uint64_t *full = random_keys(2048, 1024, 12);
     r = run_device(ctx, 64, full, 2048, 1024);
+    assert_int_equal(r.st, GB_TABLE_FULL);
+    result_free(&r);
+    {
+        uint32_t *rid = gb_malloc_array(2048, sizeof *rid), rc = 0;
+        uint64_t *rd = gb_malloc_array(2048, sizeof *rd);
+        assert_non_null(rid);
+        assert_non_null(rd);
+        assert_int_equal(gb_ref_unique(full, 2048, 1024, rid, rd, &rc), GB_TABLE_FULL);
+        gb_free(rid);
+        gb_free(rd);
+    }
+    /* gb_cl_hash_unique given those 1024 slots retries with 2048 (the compaction's full status
+     * is retried like the insert's). */
+    r = run_device_as(ctx, 64, full, 2048, 1024, 1);
     check_against_ref(full, 2048, &r);
+    assert_int_equal(r.capacity, 2048);
+    assert_int_equal(r.count, 1024);
     result_free(&r);
     gb_free(full);
     /* The caller's retry: gb_cl_hash_unique doubles until it fits, nothing dropped. */
@@ -183,6 +254,20 @@ static void test_voxel_insert_reports_full_table_and_unique_retries(void **state
     assert_int_equal(r.count, distinct);
     result_free(&r);
     gb_free(keys);
+}
+
+/* keys whose home slots (in a table of mask+1) are in [lo, hi], found by searching edge keys
+ * from c0 on; returns the next c to try. */
+static uint32_t keys_homed(uint64_t *out, uint32_t m, uint32_t mask, uint32_t lo, uint32_t hi, uint32_t c0)
+{
+    uint32_t found = 0, c = c0;
+    for (; found < m; c++) {
+        uint64_t k = gb_edge_key_pack(c, c * 3u + 1u);
+        uint32_t s = gb_hash_slot(k, mask);
+        if (s >= lo && s <= hi)
+            out[found++] = k;
+    }
+    return c;
 }
 
 static void test_voxel_insert_adversarial_keys(void **state)
@@ -200,21 +285,60 @@ static void test_voxel_insert_adversarial_keys(void **state)
     assert_int_equal(r.count, 1);
     result_free(&r);
     /* 600 distinct keys that all hash to slot 0 of a 4096-slot table (the longest probe chain
-     * linear probing can get), each repeated; found by searching edge keys on the host. */
-    const uint32_t mask = 4095, m = 600;
-    uint32_t found = 0;
-    for (uint32_t c = 0; found < m; c++) {
-        uint64_t k = gb_edge_key_pack(c, c ^ 0x5555u);
-        if (gb_hash_slot(k, mask) == 0)
-            keys[found++] = k;
+     * linear probing can get), each repeated; then 600 that all hash to its last slot: one
+     * cluster of 600 that wraps, all but one of its keys spilled past the end into slots
+     * 0..598. */
+    const uint32_t mask = 4095, m = 600, homes[2] = {0, mask};
+    for (int h = 0; h < 2; h++) {
+        keys_homed(keys, m, mask, homes[h], homes[h], 0);
+        for (uint32_t i = m; i < n; i++)
+            keys[i] = keys[(i * 7919u) % m];
+        r = run_device(ctx, 64, keys, n, mask + 1u);
+        check_against_ref(keys, n, &r);
+        assert_int_equal(r.count, m);
+        result_free(&r);
     }
-    for (uint32_t i = m; i < n; i++)
-        keys[i] = keys[(i * 7919u) % m];
-    r = run_device(ctx, 64, keys, n, mask + 1u);
-    check_against_ref(keys, n, &r);
-    assert_int_equal(r.count, m);
-    result_free(&r);
     gb_free(keys);
+}
+
+static void test_voxel_insert_wrap_around_cluster(void **state)
+{
+    gb_cl_context *ctx;
+    GB_CL_FIXTURE(state, ctx);
+    /* A 64-slot table: 7 keys homed at its last two slots (62, 63) run over the end into slots
+     * 0..4, where 3 keys homed at 0..2 join them behind, in slots 5..7, so one cluster wraps
+     * around; 5 keys homed at 20..40 make other clusters. */
+    const uint32_t mask = 63;
+    uint64_t keys[3 * 15];
+    uint32_t c = keys_homed(keys, 7, mask, 62, 63, 0);
+    c = keys_homed(keys + 7, 3, mask, 0, 2, c);
+    keys_homed(keys + 10, 5, mask, 20, 40, c);
+    /* Each key three times, in an order that is not the insertion order of the clusters. */
+    for (uint32_t i = 15; i < 45; i++)
+        keys[i] = keys[(i * 7u) % 15u];
+    for (uint32_t l = 0; l < 2; l++) {
+        result r = run_device(ctx, l ? 1 : 64, keys, 45, mask + 1u);
+        check_against_ref(keys, 45, &r);
+        assert_int_equal(r.count, 15);
+        /* The order of fmix64 is that of the home slots: the keys homed at 0..2 get ids 0..2,
+         * those at 20..40 ids 3..7, those at 62 and 63 the last, 8..14, although 5 of them lie
+         * in slots 0..4 (the spill that the ranks of slots 5..63 are corrected by). */
+        for (uint32_t i = 0; i < 15; i++) {
+            uint32_t lo = i < 7 ? 8u : (i < 10 ? 0u : 3u), hi = i < 7 ? 14u : (i < 10 ? 2u : 7u);
+            assert_true(r.ids[i] >= lo && r.ids[i] <= hi);
+        }
+        result_free(&r);
+    }
+    /* The reversed order gives the same ids. */
+    uint64_t rev[45];
+    for (uint32_t i = 0; i < 45; i++)
+        rev[i] = keys[44u - i];
+    result a = run_device(ctx, 64, keys, 45, mask + 1u), b = run_device(ctx, 64, rev, 45, mask + 1u);
+    assert_int_equal(a.st, GB_OK);
+    assert_int_equal(b.st, GB_OK);
+    assert_memory_equal(a.dense, b.dense, 15u * 8u);
+    result_free(&a);
+    result_free(&b);
 }
 
 static void test_voxel_insert_empty_one_and_no_key(void **state)
@@ -226,7 +350,11 @@ static void test_voxel_insert_empty_one_and_no_key(void **state)
     assert_int_equal(r.count, 0);
     result_free(&r);
     uint64_t one = gb_voxel_key_pack(0, 0, 0, 0, 0, 0);
+    /* One key fills a one-slot table: full (no empty slot), reported. */
     r = run_device(ctx, 64, &one, 1, 1);
+    assert_int_equal(r.st, GB_TABLE_FULL);
+    result_free(&r);
+    r = run_device(ctx, 64, &one, 1, 2);
     check_against_ref(&one, 1, &r);
     assert_int_equal(r.count, 1);
     assert_int_equal(r.ids[0], 0);
@@ -311,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_voxel_insert_bit_identical_across_runs_and_local_sizes),
         cmocka_unit_test(test_voxel_insert_reports_full_table_and_unique_retries),
         cmocka_unit_test(test_voxel_insert_adversarial_keys),
+        cmocka_unit_test(test_voxel_insert_wrap_around_cluster),
         cmocka_unit_test(test_voxel_insert_empty_one_and_no_key),
         cmocka_unit_test(test_voxel_insert_keys_at_packing_limits),
         cmocka_unit_test(test_edge_insert_matches_host),

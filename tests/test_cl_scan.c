@@ -103,7 +103,7 @@ static void check_csr(gb_cl_context *ctx, gb_cl_graph *g, const uint32_t *seg, u
 static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg)
 {
     const uint32_t n = 300007, ns = 150001;
-    /* Ids by first occurrence, as the voxel ids are: about two items per segment, 19 buckets
+    /* Half the ids in record order, half at random: about two items per segment, 19 buckets
      * over 147 chunks; some items without a segment. */
     for (uint32_t i = 0; i < n; i++) {
         uint64_t r = gb_mix64(i + 77u);

@@ -24,7 +24,7 @@
 #include "core/log.h"
 
 #define BINS 4u
-#define NUM_KERNELS 8
+#define NUM_KERNELS 9
 
 typedef struct row {
     const char *name;
@@ -150,8 +150,9 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     cl_mem d_off = NULL, d_items = NULL, d_vals = NULL, d_sums = NULL;
     cl_mem d_esrc = NULL, d_eoff = NULL, d_eitems = NULL, d_col = NULL, d_colbin = NULL, d_w = NULL, d_x = NULL,
            d_y = NULL;
-    uint64_t *keys = NULL, *table = NULL, *dense = NULL, *ekeys = NULL, *etable = NULL, *edense = NULL;
-    uint32_t *slot = NULL, *first = NULL, *flags = NULL, *ids = NULL, *slot_ids = NULL, *scan_in = NULL,
+    uint64_t *keys = NULL, *table = NULL, *dense = NULL, *dev_dense = NULL, *ekeys = NULL, *etable = NULL,
+             *edense = NULL;
+    uint32_t *slot = NULL, *rank = NULL, *ids = NULL, *slot_ids = NULL, *scan_in = NULL,
              *scan_out = NULL, *src = NULL, *dst = NULL, *eslot = NULL, *off = NULL, *fill = NULL, *items = NULL,
              *esrc = NULL, *eoff = NULL, *eitems = NULL, *col = NULL, *colbin = NULL;
     float *vals = NULL, *sums = NULL, *w = NULL, *x = NULL, *y = NULL;
@@ -200,10 +201,9 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
         gb_free(pool);
     }
     HOST_ALLOC(table, cap);
-    HOST_ALLOC(first, cap);
+    HOST_ALLOC(rank, cap);
     HOST_ALLOC(slot_ids, cap);
     HOST_ALLOC(slot, n);
-    HOST_ALLOC(flags, n);
     HOST_ALLOC(ids, n);
     HOST_ALLOC(dense, n);
     TRY(dev_alloc(ctx, (size_t)n * 8u, keys, &d_keys));
@@ -230,17 +230,21 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
         }
         rows[nrows++].host_s = best;
     }
-    /* compact: first 8 B, flag 12 B, scan 12 B, assign 24 B per record, plus 4 B atomic on first. */
-    rows[nrows] = (row){"compact", n, 60.0 * n, 0, 0};
+    /* compact: the compaction over the table's cap slots (ids NULL: the records' ids are the
+     * voxel_ids row). Per slot: gb_hash_flag reads the key (8 B) and writes a flag (4 B); the
+     * scan of the flags moves 12 B (as the scan row); gb_hash_assign reads the key (8 B, the
+     * table being far larger than the caches) and its rank (4 B) and writes the slot id
+     * (4 B); per distinct key it writes the dense key (8 B). A cluster's neighbouring keys,
+     * read by the walk of each of its slots, are in cache and not counted. items are the
+     * records (n), as in the other rows, so that items/s compare with earlier builds. */
+    rows[nrows] = (row){"compact", n, 40.0 * cap + 8.0 * distinct, 0, 0};
     {
-        uint32_t ff = GB_ID_NONE;
-        TIME_BEST(rows[nrows].dev_s, first_run, TRY(gb_cl_buffer_fill(ctx, vh.first, &ff, 4, (size_t)cap * 4u)),
-                  TRY(gb_cl_hash_compact(g, &vh, d_keys, d_slot, n, d_ids, d_dense, &nv)));
+        TIME_BEST(rows[nrows].dev_s, first_run, (void)0,
+                  TRY(gb_cl_hash_compact(g, &vh, d_keys, d_slot, n, NULL, d_dense, &nv)));
         double best = 1e30;
         for (int r = 0; r < reps; r++) {
-            memset(first, 0xff, (size_t)cap * 4u);
             double t0 = now_s();
-            hv = gb_omp_hash_compact(keys, slot, n, first, flags, ids, dense, slot_ids);
+            hv = gb_omp_hash_compact(table, cap - 1u, rank, slot_ids, dense);
             double t = now_s() - t0;
             best = t < best ? t : best;
         }
@@ -249,6 +253,28 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     if (nv != hv || nv != distinct) {
         st = gb_errorf(GB_OPENCL, "bench: device found %u voxels, host %u, expected %u", nv, hv, distinct);
         goto fail;
+    }
+    /* The ids are canonical (they depend on the keys and the capacity only): the device's and
+     * the host's must be the same, which also makes the two columns time the same work. */
+    HOST_ALLOC(dev_dense, nv);
+    TRY(gb_cl_buffer_read(ctx, d_dense, (size_t)nv * 8u, dev_dense));
+    if (memcmp(dev_dense, dense, (size_t)nv * 8u) != 0) {
+        st = gb_errorf(GB_OPENCL, "bench: the device's dense voxel keys differ from the host's");
+        goto fail;
+    }
+    /* voxel_ids: the records' ids from their slots (gb_cl_hash_ids, the last step of
+     * gb_cl_hash_compact), a lookup by slot: 4 B slot read, 4 B slot id gathered, 4 B id written. */
+    rows[nrows] = (row){"voxel_ids", n, 12.0 * n, 0, 0};
+    TIME_BEST(rows[nrows].dev_s, first_run, (void)0, TRY(gb_cl_hash_ids(g, &vh, d_slot, n, d_ids)));
+    {
+        double best = 1e30;
+        for (int r = 0; r < reps; r++) {
+            double t0 = now_s();
+            gb_omp_hash_ids(slot, slot_ids, n, ids);
+            double t = now_s() - t0;
+            best = t < best ? t : best;
+        }
+        rows[nrows++].host_s = best;
     }
     /* voxel_lookup: 8 B key, 8 B probe, 4 B slot id, 4 B id written. */
     rows[nrows] = (row){"voxel_lookup", n, 24.0 * n, 0, 0};
@@ -431,7 +457,7 @@ fail:
             gb_cl_hash_cleanup(g, &vh);
         }
     }
-    void *host[] = {keys, table, dense, ekeys, etable, edense, slot, first, flags, ids, slot_ids, scan_in, scan_out,
+    void *host[] = {keys, table, dense, dev_dense, ekeys, etable, edense, slot, rank, ids, slot_ids, scan_in, scan_out,
                     src, dst, eslot, off, fill, items, esrc, eoff, eitems, col, colbin, vals, sums, w, x, y};
     for (size_t i = 0; i < sizeof host / sizeof host[0]; i++)
         gb_free(host[i]);

@@ -63,37 +63,35 @@ void gb_omp_hash_lookup(const uint64_t *table, uint32_t mask, const uint32_t *sl
     }
 }
 
-uint32_t gb_omp_hash_compact(const uint64_t *keys, const uint32_t *rec_slot, uint32_t n, uint32_t *first,
-                             uint32_t *flags, uint32_t *ids, uint64_t *dense_keys, uint32_t *slot_ids)
+uint32_t gb_omp_hash_compact(const uint64_t *table, uint32_t mask, uint32_t *rank, uint32_t *slot_ids,
+                             uint64_t *dense_keys)
 {
+    uint32_t cap = mask + 1u;
 #pragma omp parallel for schedule(static)
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t s = rec_slot[i];
-        if (s == GB_ID_NONE)
-            continue;
-        uint32_t cur = __atomic_load_n(&first[s], __ATOMIC_RELAXED);
-        while (i < cur && !__atomic_compare_exchange_n(&first[s], &cur, i, 1, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
-        }
-    }
+    for (uint32_t s = 0; s < cap; s++)
+        rank[s] = table[s] != GB_KEY_EMPTY;
+    uint32_t count = gb_omp_scan(rank, rank, cap);
+    if (count == cap)
+        return count;
+    uint32_t spill = gb_hash_wrap_spill(table, mask);
 #pragma omp parallel for schedule(static)
-    for (uint32_t i = 0; i < n; i++)
-        flags[i] = rec_slot[i] != GB_ID_NONE && first[rec_slot[i]] == i;
-    uint32_t count = gb_omp_scan(flags, flags, n);
-#pragma omp parallel for schedule(static)
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t s = rec_slot[i];
-        if (s == GB_ID_NONE) {
-            ids[i] = GB_ID_NONE;
+    for (uint32_t s = 0; s < cap; s++) {
+        if (table[s] == GB_KEY_EMPTY) {
+            slot_ids[s] = GB_ID_NONE;
             continue;
         }
-        uint32_t f = first[s], id = flags[f];
-        ids[i] = id;
-        if (f == i) {
-            dense_keys[id] = keys[i];
-            slot_ids[s] = id;
-        }
+        uint32_t id = gb_hash_cluster_id(table, mask, s, rank[s], count, spill);
+        slot_ids[s] = id;
+        dense_keys[id] = table[s];
     }
     return count;
+}
+
+void gb_omp_hash_ids(const uint32_t *rec_slot, const uint32_t *slot_ids, uint32_t n, uint32_t *ids)
+{
+#pragma omp parallel for schedule(static)
+    for (uint32_t i = 0; i < n; i++)
+        ids[i] = rec_slot[i] == GB_ID_NONE ? GB_ID_NONE : slot_ids[rec_slot[i]];
 }
 
 void gb_omp_edge_keys(const uint32_t *src, const uint32_t *dst, uint32_t n, uint64_t *keys)

@@ -3,19 +3,24 @@
 #define GB_BENCH_GRAPH_OMP_H
 
 /* Plain C + OpenMP versions of the graph kernels, the host reference of `gbgi bench kernels`:
- * the same algorithms (64-bit CAS hash with linear probing, first-occurrence ids, ordered
- * segment sums, CSR sweep) on the same cores; the CSR is a counting sort with sorted segments
- * (the device's partitions into buckets and counting-sorts each: the same result). They assume
- * valid input (the device wrappers validate); tables are the caller's. Returns 0, or -1 when
- * the table is full. */
+ * the same algorithms (64-bit CAS hash with linear probing, ids from a compaction over the
+ * slots in order of fmix64, ordered segment sums, CSR sweep) on the same cores; the CSR
+ * is a counting sort with sorted segments (the device's partitions into buckets and
+ * counting-sorts each: the same result). They assume valid input (the device wrappers
+ * validate); tables are the caller's. gb_omp_hash_insert returns 0, or -1 when the table is
+ * full. */
 #include <stdint.h>
 
 int gb_omp_hash_insert(uint64_t *table, uint32_t mask, const uint64_t *keys, uint32_t n, uint32_t *rec_slot);
 void gb_omp_hash_lookup(const uint64_t *table, uint32_t mask, const uint32_t *slot_ids, const uint64_t *keys,
                         uint32_t n, uint32_t *ids);
-/* first[] must hold 0xffffffff; flags is scratch of n; writes ids, dense_keys, slot_ids. */
-uint32_t gb_omp_hash_compact(const uint64_t *keys, const uint32_t *rec_slot, uint32_t n, uint32_t *first,
-                             uint32_t *flags, uint32_t *ids, uint64_t *dense_keys, uint32_t *slot_ids);
+/* The compaction over the mask+1 slots (gb_cl_hash_compact): rank is scratch of mask+1 (flags,
+ * then their scan); writes slot_ids[mask+1] and dense_keys; returns the distinct keys, mask+1
+ * (and nothing written) when no slot is empty. */
+uint32_t gb_omp_hash_compact(const uint64_t *table, uint32_t mask, uint32_t *rank, uint32_t *slot_ids,
+                             uint64_t *dense_keys);
+/* ids[i] = slot_ids[rec_slot[i]], 0xffffffff for none (gb_cl_hash_ids). */
+void gb_omp_hash_ids(const uint32_t *rec_slot, const uint32_t *slot_ids, uint32_t n, uint32_t *ids);
 void gb_omp_edge_keys(const uint32_t *src, const uint32_t *dst, uint32_t n, uint64_t *keys);
 /* Exclusive scan (in == out allowed); returns the total. */
 uint32_t gb_omp_scan(const uint32_t *in, uint32_t *out, uint32_t n);

@@ -19,7 +19,7 @@ enum { P_HASH = P_GRAPH, P_SCAN = P_GRAPH, P_CSR = P_GRAPH, P_SEGSUM = P_GRAPH, 
 static const char *const program_names[P_COUNT] = {"graph/graph.cl"};
 
 enum {
-    K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_FIRST, K_HASH_FLAG, K_HASH_ASSIGN, K_HASH_LOOKUP,
+    K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_FLAG, K_HASH_WRAP, K_HASH_ASSIGN, K_HASH_IDS, K_HASH_LOOKUP,
     K_SCAN_REDUCE, K_SCAN_TILE, K_CSR_PARTITION, K_CSR_BUCKET, K_CSR_PERMUTE, K_SEGSUM,
     K_TRANSFER, K_COUNT
 };
@@ -28,13 +28,14 @@ static const struct {
     const char *name;
 } kernel_defs[K_COUNT] = {
     {P_HASH, "gb_hash_clear"},   {P_HASH, "gb_hash_insert"},   {P_HASH, "gb_edge_keys"},
-    {P_HASH, "gb_hash_first"},   {P_HASH, "gb_hash_flag"},     {P_HASH, "gb_hash_assign"},
+    {P_HASH, "gb_hash_flag"},    {P_HASH, "gb_hash_wrap"},     {P_HASH, "gb_hash_assign"},
+    {P_HASH, "gb_hash_ids"},
     {P_HASH, "gb_hash_lookup"},  {P_SCAN, "gb_scan_reduce"},   {P_SCAN, "gb_scan_tile"},
     {P_CSR, "gb_csr_partition"}, {P_CSR, "gb_csr_bucket"},
     {P_CSR, "gb_csr_permute"},   {P_SEGSUM, "gb_segmented_sum"}, {P_TRANSFER, "gb_transfer_sweep"},
 };
 
-enum { S_REC_SLOT, S_FLAGS, S_CSR_WORDS, S_CSR_STARTS, S_COUNT };
+enum { S_REC_SLOT, S_CSR_WORDS, S_CSR_STARTS, S_COUNT };
 
 struct gb_cl_graph {
     gb_cl_context *ctx;
@@ -44,6 +45,7 @@ struct gb_cl_graph {
     cl_mem status; /* one uint: the kernels' error word */
     cl_mem zero;   /* one uint 0: the tile offsets of a single-tile scan */
     cl_mem total;  /* one uint: a scan's total */
+    cl_mem spill;  /* one uint: the hash compaction's wrap correction (gb_hash_wrap) */
     /* Temporaries kept between calls (fresh buffers cost page faults on PoCL, where device
      * memory is host memory); gb_cl_graph_release_scratch() gives them back. */
     cl_mem scratch[S_COUNT];
@@ -118,7 +120,8 @@ static gb_status graph_create(gb_cl_context *ctx, size_t local_size, const char 
     uint32_t zero = 0;
     if ((st = gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, sizeof zero, NULL, &g->status)) != GB_OK ||
         (st = gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, sizeof zero, &zero, &g->zero)) != GB_OK ||
-        (st = gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, sizeof zero, NULL, &g->total)) != GB_OK)
+        (st = gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, sizeof zero, NULL, &g->total)) != GB_OK ||
+        (st = gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, sizeof zero, NULL, &g->spill)) != GB_OK)
         goto fail;
     *out = g;
     return GB_OK;
@@ -169,6 +172,7 @@ void gb_cl_graph_destroy(gb_cl_graph *g)
     if (!g)
         return;
     gb_cl_graph_release_scratch(g);
+    gb_cl_buffer_release(g->ctx, &g->spill);
     gb_cl_buffer_release(g->ctx, &g->total);
     gb_cl_buffer_release(g->ctx, &g->zero);
     gb_cl_buffer_release(g->ctx, &g->status);
@@ -194,7 +198,7 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
     if (!h->table || h->allocated < capacity) {
         gb_cl_hash_cleanup(g, h);
         if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 8u, NULL, &h->table)) != GB_OK ||
-            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->first)) != GB_OK ||
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->rank)) != GB_OK ||
             (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->slot_ids)) != GB_OK) {
             gb_cl_hash_cleanup(g, h);
             return st;
@@ -210,7 +214,7 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
 void gb_cl_hash_cleanup(gb_cl_graph *g, gb_cl_hash *h)
 {
     gb_cl_buffer_release(g->ctx, &h->slot_ids);
-    gb_cl_buffer_release(g->ctx, &h->first);
+    gb_cl_buffer_release(g->ctx, &h->rank);
     gb_cl_buffer_release(g->ctx, &h->table);
     h->capacity = 0;
     h->allocated = 0;
@@ -222,8 +226,7 @@ gb_status gb_cl_hash_clear(gb_cl_graph *g, gb_cl_hash *h)
     cl_kernel k = g->kernels[K_HASH_CLEAR];
     gb_graph_params p = params(h->capacity, h->capacity - 1u, 0, 0);
     ARG(k, 0, h->table);
-    ARG(k, 1, h->first);
-    ARG(k, 2, p);
+    ARG(k, 1, p);
     st = launch(g, k, h->capacity);
 fail:
     return st;
@@ -260,37 +263,59 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem 
                              cl_mem dense_keys, uint32_t *count)
 {
     gb_status st = GB_OK;
-    cl_mem flags = NULL;
-    gb_graph_params p = params(n, h->capacity - 1u, 0, 0);
+    uint32_t total = 0;
+    gb_graph_params p = params(h->capacity, h->capacity - 1u, 0, 0);
+    /* The dense keys come from the table itself: keys is what was inserted, not read again. */
+    (void)keys;
     *count = 0;
     if (n == 0)
         return GB_OK;
-    if ((st = scratch(g, S_FLAGS, (size_t)n * 4u, &flags)) != GB_OK)
-        return st;
-    cl_kernel k = g->kernels[K_HASH_FIRST];
-    ARG(k, 0, rec_slot);
-    ARG(k, 1, h->first);
+    /* Occupancy flags, ranked in place by the scan (h->rank serves as both). */
+    cl_kernel k = g->kernels[K_HASH_FLAG];
+    ARG(k, 0, h->table);
+    ARG(k, 1, h->rank);
     ARG(k, 2, p);
-    if ((st = launch(g, k, n)) != GB_OK)
+    if ((st = launch(g, k, h->capacity)) != GB_OK ||
+        (st = gb_cl_scan(g, h->rank, h->rank, h->capacity, &total)) != GB_OK)
         goto fail;
-    k = g->kernels[K_HASH_FLAG];
-    ARG(k, 0, rec_slot);
-    ARG(k, 1, h->first);
-    ARG(k, 2, flags);
-    ARG(k, 3, p);
-    if ((st = launch(g, k, n)) != GB_OK)
+    /* No empty slot: no cluster has a first slot, and the insert may have been lucky to fit the
+     * last key; the same status as a key that found no room, so the caller retries larger. */
+    if (total == h->capacity) {
+        gb_debugf("hash compact: table of %u slots has no empty slot", h->capacity);
+        return GB_TABLE_FULL;
+    }
+    k = g->kernels[K_HASH_WRAP];
+    ARG(k, 0, h->table);
+    ARG(k, 1, g->spill);
+    ARG(k, 2, p);
+    if ((st = gb_cl_launch(g->ctx, k, 1, 1)) != GB_OK)
         goto fail;
-    if ((st = gb_cl_scan(g, flags, flags, n, count)) != GB_OK)
-        goto fail;
+    p.num_segments = total;
     k = g->kernels[K_HASH_ASSIGN];
-    ARG(k, 0, keys);
-    ARG(k, 1, rec_slot);
-    ARG(k, 2, h->first);
-    ARG(k, 3, flags);
-    ARG(k, 4, ids);
-    ARG(k, 5, dense_keys);
-    ARG(k, 6, h->slot_ids);
-    ARG(k, 7, p);
+    ARG(k, 0, h->table);
+    ARG(k, 1, h->rank);
+    ARG(k, 2, g->spill);
+    ARG(k, 3, h->slot_ids);
+    ARG(k, 4, dense_keys);
+    ARG(k, 5, p);
+    if ((st = launch(g, k, h->capacity)) != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
+        goto fail;
+    *count = total;
+fail:
+    return st;
+}
+
+gb_status gb_cl_hash_ids(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids)
+{
+    gb_status st = GB_OK;
+    cl_kernel k = g->kernels[K_HASH_IDS];
+    gb_graph_params p = params(n, h->capacity - 1u, 0, 0);
+    if (n == 0)
+        return GB_OK;
+    ARG(k, 0, rec_slot);
+    ARG(k, 1, h->slot_ids);
+    ARG(k, 2, ids);
+    ARG(k, 3, p);
     st = launch(g, k, n);
 fail:
     return st;
@@ -326,22 +351,24 @@ gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t ca
     }
     if ((st = scratch(g, S_REC_SLOT, (size_t)n * 4u, &rec_slot)) != GB_OK)
         goto fail;
+    /* Full is either a key that found no room (the insert) or no empty slot left (the
+     * compaction): both retry with twice the slots. */
     for (;;) {
         if ((st = gb_cl_hash_init(g, capacity, h)) != GB_OK)
             goto fail;
         st = gb_cl_hash_insert(g, h, keys, n, rec_slot);
+        if (st == GB_OK)
+            st = gb_cl_hash_compact(g, h, keys, rec_slot, n, ids, dense_keys, count);
         if (st != GB_TABLE_FULL)
             break;
         if (capacity >= (1u << 31)) {
             st = gb_errorf(GB_TABLE_FULL, "hash table full at 2^31 slots for %u keys", n);
-            goto fail;
+            goto fail_table;
         }
         capacity <<= 1;
         gb_debugf("hash unique: retrying with %u slots", capacity);
     }
     if (st != GB_OK)
-        goto fail_table;
-    if ((st = gb_cl_hash_compact(g, h, keys, rec_slot, n, ids, dense_keys, count)) != GB_OK)
         goto fail_table;
     return GB_OK;
 fail_table:

@@ -27,8 +27,8 @@ void gb_cl_graph_destroy(gb_cl_graph *g);
  * its own reference to program. */
 gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_program program, gb_cl_graph **out);
 
-/* Gives back the temporaries that the graph keeps between calls (the hash's slot list and flags,
- * the CSR build's buffers), e.g. before a retry with less memory (DESIGN §7). */
+/* Gives back the temporaries that the graph keeps between calls (the hash's slot list, the CSR
+ * build's buffers), e.g. before a retry with less memory (DESIGN §7). */
 void gb_cl_graph_release_scratch(gb_cl_graph *g);
 
 /* Seconds spent in gb_cl_graph_create's build, and how many of its programs (one) came from
@@ -37,12 +37,13 @@ double gb_cl_graph_build_seconds(const gb_cl_graph *g);
 int gb_cl_graph_cached_programs(const gb_cl_graph *g);
 
 /* An open-addressing table of 64-bit keys on the device (DESIGN §4): table[capacity] keys,
- * first[capacity] (first record of each slot), slot_ids[capacity] (dense id of each slot). The
+ * rank[capacity] (the compaction's occupancy flags, then their exclusive scan), slot_ids[capacity]
+ * (dense id of each slot, GB_ID_NONE for an empty one, after gb_cl_hash_compact). The
  * caller owns the struct, zeroed before first use; gb_cl_hash_init() allocates the buffers (or
  * keeps those of an earlier use when they are large enough: a table reused round after round
  * costs no new pages) and clears the table, gb_cl_hash_cleanup() releases them. */
 typedef struct gb_cl_hash {
-    cl_mem table, first, slot_ids;
+    cl_mem table, rank, slot_ids;
     uint32_t capacity;  /* power of two */
     uint32_t allocated; /* slots the buffers hold (>= capacity) */
 } gb_cl_hash;
@@ -51,31 +52,49 @@ typedef struct gb_cl_hash {
 gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h);
 void gb_cl_hash_cleanup(gb_cl_graph *g, gb_cl_hash *h);
 
-/* Empties the table (every slot GB_KEY_EMPTY, first GB_ID_NONE). */
+/* Empties the table (every slot GB_KEY_EMPTY), ready for the next insert; rank and slot_ids are
+ * rewritten by each compaction. */
 gb_status gb_cl_hash_clear(gb_cl_graph *g, gb_cl_hash *h);
 
 /* Inserts keys[0..n) (keys equal to GB_KEY_EMPTY mean "no key" and are skipped) and writes
  * rec_slot[i], the slot of keys[i] (n uint). Blocks to read the overflow status: GB_TABLE_FULL
  * (logged at debug level only, since the caller is expected to retry with a larger table) when
- * some key found no room. */
+ * some key found no room. A table is full when no slot is empty: an insert whose keys fill the
+ * last empty slot exactly returns GB_OK, and gb_cl_hash_compact() reports it full. */
 gb_status gb_cl_hash_insert(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t n, cl_mem rec_slot);
 
 /* After one gb_cl_hash_insert() of the same keys and rec_slot since the table was cleared
- * (gb_cl_hash_init or gb_cl_hash_clear; insert all keys of a round in one call): gives every distinct key a dense id numbered by its
- * first occurrence in keys[0..n) (so ids do not depend on atomics), writes ids[i] (n uint;
- * GB_ID_NONE for "no key"), dense_keys[id] (room for n ulong) and the table's slot ids, and reads
- * back *count, the number of distinct keys. Uses a work-efficient scan over n flags. */
+ * (gb_cl_hash_init or gb_cl_hash_clear; insert all keys of a round in one call): gives every
+ * distinct key a canonical dense id, writes ids[i] (n uint; GB_ID_NONE for "no key"),
+ * dense_keys[id] (room for n ulong) and the table's slot ids, and reads back *count, the number
+ * of distinct keys. The id of a key is the number of distinct keys whose gb_hash_fmix64 is
+ * smaller (fmix64 is a bijection, so dense_keys is sorted by it): it depends on the set of keys
+ * only, never on the order of keys[], on which thread won an atomic, on the work-group size or
+ * on the table's capacity. The ids are not in order of first occurrence. keys is not read (the
+ * dense keys come from the table). ids may be NULL: then only the dense keys, the slot ids and
+ * *count are written, and gb_cl_hash_ids() gives the records' ids later. GB_TABLE_FULL (logged
+ * at debug level) when no slot is empty, with *count 0 and no ids, dense keys or slot ids
+ * written: retry with a larger table. Streams over the capacity (DESIGN §4's compaction over
+ * occupied slots): a flag pass, a work-efficient scan of the flags (gb_cl_scan), an assign
+ * pass per slot that ranks its key within its cluster of occupied slots (gb_hash_cluster_id in
+ * common/hash.h), then one gather per record for ids. */
 gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem rec_slot, uint32_t n, cl_mem ids,
                              cl_mem dense_keys, uint32_t *count);
+
+/* After gb_cl_hash_compact(): ids[i] = dense id of the key in slot rec_slot[i] (n uint, the
+ * insert's rec_slot), GB_ID_NONE where rec_slot[i] is GB_ID_NONE. What gb_cl_hash_compact()
+ * writes to its ids. */
+gb_status gb_cl_hash_ids(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids);
 
 /* After gb_cl_hash_compact(): ids[i] = dense id of keys[i], GB_ID_NONE when absent. */
 gb_status gb_cl_hash_lookup(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t n, cl_mem ids);
 
 /* The whole voxel/edge pipeline: initialises *h (zeroed, or holding a table of an earlier call
  * to reuse) with capacity (0: the smallest power of two ≥ 2n, the load factor ≤ 0.5 of DESIGN
- * §4), inserts, and on GB_TABLE_FULL doubles the capacity and starts over (up to 2^31 slots),
- * then compacts. ids and dense_keys as in gb_cl_hash_compact(). On success *h holds the table
- * (gb_cl_hash_cleanup it, or pass it again); on failure it is released. */
+ * §4), inserts and compacts, and on GB_TABLE_FULL from either (a key without room, or no empty
+ * slot left) doubles the capacity and starts over (up to 2^31 slots). ids and dense_keys as in
+ * gb_cl_hash_compact() (the same whatever capacity was used). On success *h holds the
+ * table (gb_cl_hash_cleanup it, or pass it again); on failure it is released. */
 gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t capacity, gb_cl_hash *h, cl_mem ids,
                             cl_mem dense_keys, uint32_t *count);
 

@@ -412,7 +412,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     rs->stage[GB_STAGE_UPLOAD] += tick(&t);
 
-    /* Voxels: keys, dense ids (first occurrence), CSR of records by voxel. */
+    /* Voxels: keys, dense ids (in order of fmix64, gb_cl_hash_compact), CSR of records by voxel. */
     if ((st = mk(dev, b, B_KEYS, 8 * (size_t)n, NULL)) || (st = mk(dev, b, B_RECVOX, 4 * (size_t)n, NULL)) ||
         (st = mk(dev, b, B_VKEYS, 8 * (size_t)n, NULL)))
         goto done;

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common/gbgi.h"
+#include "common/hash.h"
 #include "common/pack.h"
 #include "common/rng.h"
 #include "common/sampling.h"
@@ -38,9 +39,17 @@ void gb_graph_free(gb_graph *g)
 
 static uint32_t hash_slot(uint64_t k, uint32_t mask) { return (uint32_t)gb_mix64(k) & mask; }
 
-/* Dense ids for keys: open addressing with linear probing; ids numbered by first occurrence in
- * keys (as the device's compaction numbers them, so that ids never depend on atomics).
- * ids[i] receives the id of keys[i]. */
+/* Orders keys by fmix64, the order of the device's dense ids. */
+static int cmp_fmix(const void *a, const void *b)
+{
+    uint64_t x = gb_hash_fmix64(*(const uint64_t *)a), y = gb_hash_fmix64(*(const uint64_t *)b);
+    return (x > y) - (x < y);
+}
+
+/* Dense ids for keys: open addressing with linear probing, then the distinct keys in order of
+ * gb_hash_fmix64, the device's canonical order (gb_cl_hash_compact), so that the two graphs
+ * number voxels and edges alike and sum in the same orders; like the device's, the ids depend
+ * on the set of keys only. ids[i] receives the id of keys[i]. */
 static gb_status dense_ids(const uint64_t *keys, uint32_t n, uint32_t *ids, uint32_t *num_ids, uint64_t **uniq)
 {
     uint32_t cap = 16;
@@ -49,28 +58,33 @@ static gb_status dense_ids(const uint64_t *keys, uint32_t n, uint32_t *ids, uint
     uint64_t *table = gb_malloc_array(cap, sizeof(uint64_t));
     uint32_t *slot_id = gb_malloc_array(cap, sizeof(uint32_t));
     uint32_t *rec_slot = gb_malloc_array(n ? n : 1, sizeof(uint32_t));
+    uint64_t *sorted = gb_malloc_array(n ? n : 1, sizeof(uint64_t));
     gb_status st = GB_OK;
-    if (!table || !slot_id || !rec_slot) {
+    if (!table || !slot_id || !rec_slot || !sorted) {
         st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for a hash table of %u slots", cap);
         goto done;
     }
     for (uint32_t i = 0; i < cap; i++)
         table[i] = GB_KEY_EMPTY;
+    uint32_t m = 0;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t s = hash_slot(keys[i], cap - 1);
         while (table[s] != GB_KEY_EMPTY && table[s] != keys[i])
             s = (s + 1) & (cap - 1);
+        if (table[s] == GB_KEY_EMPTY)
+            sorted[m++] = keys[i];
         table[s] = keys[i];
         rec_slot[i] = s;
     }
-    uint32_t m = 0;
-    for (uint32_t s = 0; s < cap; s++)
-        slot_id[s] = GB_ID_NONE;
-    for (uint32_t i = 0; i < n; i++) {
-        if (slot_id[rec_slot[i]] == GB_ID_NONE)
-            slot_id[rec_slot[i]] = m++;
-        ids[i] = slot_id[rec_slot[i]];
+    qsort(sorted, m, sizeof *sorted, cmp_fmix);
+    for (uint32_t id = 0; id < m; id++) {
+        uint32_t s = hash_slot(sorted[id], cap - 1);
+        while (table[s] != sorted[id])
+            s = (s + 1) & (cap - 1);
+        slot_id[s] = id;
     }
+    for (uint32_t i = 0; i < n; i++)
+        ids[i] = slot_id[rec_slot[i]];
     *num_ids = m;
     if (uniq) {
         *uniq = gb_malloc_array(m ? m : 1, sizeof(uint64_t));
@@ -78,14 +92,13 @@ static gb_status dense_ids(const uint64_t *keys, uint32_t n, uint32_t *ids, uint
             st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for %u keys", m);
             goto done;
         }
-        for (uint32_t s = 0; s < cap; s++)
-            if (slot_id[s] != GB_ID_NONE)
-                (*uniq)[slot_id[s]] = table[s];
+        memcpy(*uniq, sorted, (size_t)m * sizeof(uint64_t));
     }
 done:
     gb_free(table);
     gb_free(slot_id);
     gb_free(rec_slot);
+    gb_free(sorted);
     return st;
 }
 

@@ -6,9 +6,10 @@
 #include "common/pack.h"
 
 /* Slot hash of the 64-bit keys: the MurmurHash3 finaliser (fmix64), whose avalanche spreads the
- * low, structured bits of packed voxel keys over the whole word; the table takes its top bits
- * through the mask of a power-of-two capacity. Shared with the host so that tests can build keys
- * that all hash to one slot. */
+ * low, structured bits of packed voxel keys over the whole word. It is a bijection of 64-bit
+ * words, so it also orders the keys: the dense ids of DESIGN §4 count the keys of smaller
+ * fmix64 (gb_hash_cluster_id). Shared with the host so that tests can build keys that all hash
+ * to one slot. */
 GB_FN gb_u64 gb_hash_fmix64(gb_u64 k)
 {
     k ^= k >> 33;
@@ -19,7 +20,80 @@ GB_FN gb_u64 gb_hash_fmix64(gb_u64 k)
     return k;
 }
 
-GB_FN gb_u32 gb_hash_slot(gb_u64 key, gb_u32 mask) { return (gb_u32)(gb_hash_fmix64(key) >> 32) & mask; }
+/* Home slot of key in a table of mask+1 slots (a power of two up to 2^31): the top bits of its
+ * fmix64, so that home slots rise with fmix64 (the order of the ids) at every capacity. The
+ * multiply is the shift by 32 - log2(mask + 1) without a shift by 32 at one slot. */
+GB_FN gb_u32 gb_hash_slot(gb_u64 key, gb_u32 mask)
+{
+    return (gb_u32)(((gb_hash_fmix64(key) >> 32) * ((gb_u64)mask + 1u)) >> 32);
+}
+
+/* The canonical dense ids of DESIGN §4's compaction over the slots of a linear-probing table
+ * (mask+1 slots, never emptied, at least one empty): the id of a key is the number of keys of
+ * the table whose fmix64 is smaller. That depends on the set of keys only, not on the order of
+ * insertion (which atomics decide), nor on the capacity or the records' order. Computed from
+ * the slots: the set of occupied slots does not depend on the order of insertion, so neither
+ * does the set of keys of each cluster (maximal cyclic run of occupied slots; a key lies in the
+ * cluster of its home slot); only their arrangement inside the cluster does. Home slots rise
+ * with fmix64, so a cluster that does not wrap past the last slot, starting at slot a, holds
+ * the keys ranked rank(a) - spill up to its length further, where rank(a) counts the occupied
+ * slots before a (the exclusive scan of the occupancy flags) and spill is the number of keys of
+ * the wrapping cluster (the one holding both the last slot and slot 0, if any) that are homed
+ * in its top part (from its first slot to the last slot of the table) but lie in slot 0 on
+ * (gb_hash_wrap_spill). Within a cluster, a key's place is the count of its keys of smaller
+ * fmix64. The wrapping cluster holds the smallest keys (homed from slot 0 on: ids from 0) and
+ * the largest (homed in its top part: ids ending at count - 1). */
+
+/* spill of the table (see above): 0 unless both the last slot and slot 0 hold keys. Serial,
+ * O(length of that cluster); both walks stop after mask steps at most. */
+GB_FN gb_u32 gb_hash_wrap_spill(const GB_GLOBAL gb_u64 *table, gb_u32 mask)
+{
+    if (table[mask] == GB_KEY_EMPTY || table[0] == GB_KEY_EMPTY)
+        return 0;
+    gb_u32 first = mask, probe = 0;
+    while (probe++ < mask && table[(first - 1u) & mask] != GB_KEY_EMPTY)
+        first = (first - 1u) & mask;
+    /* Keys homed in [first, mask], against the slots there. */
+    gb_u32 top = 0, s = first;
+    for (probe = 0; probe <= mask && table[s] != GB_KEY_EMPTY; probe++, s = (s + 1u) & mask)
+        top += gb_hash_slot(table[s], mask) >= first ? 1u : 0u;
+    return top - (mask - first + 1u);
+}
+
+/* Dense id of the key in table[slot] (occupied): rank is the number of occupied slots before
+ * slot, count the occupied slots in all (the distinct keys), spill as gb_hash_wrap_spill().
+ * O(cluster length): the clusters are short at the loads used (≤ 0.5) and lie in a few cache
+ * lines; keys that all share one home slot make it quadratic, like their insertion. Both walks
+ * stop at an empty slot, and after mask steps at most, so they end even when the precondition
+ * is broken (the table full; the callers report that before calling). */
+GB_FN gb_u32 gb_hash_cluster_id(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u32 slot, gb_u32 rank, gb_u32 count,
+                                gb_u32 spill)
+{
+    gb_u64 h = gb_hash_fmix64(table[slot]);
+    gb_u32 before = 0, after = 0, smaller = 0;
+    gb_u32 s = (slot - 1u) & mask;
+    for (; before < mask; before++, s = (s - 1u) & mask) {
+        gb_u64 k = table[s];
+        if (k == GB_KEY_EMPTY)
+            break;
+        smaller += gb_hash_fmix64(k) < h ? 1u : 0u;
+    }
+    s = (slot + 1u) & mask;
+    for (; after < mask; after++, s = (s + 1u) & mask) {
+        gb_u64 k = table[s];
+        if (k == GB_KEY_EMPTY)
+            break;
+        smaller += gb_hash_fmix64(k) < h ? 1u : 0u;
+    }
+    gb_u32 first = (slot - before) & mask, len = before + after + 1u;
+    /* The wrapping cluster: its keys homed from slot 0 on come first of all, those homed in
+     * its top part last. */
+    if (first + (gb_u64)len > (gb_u64)mask + 1u)
+        return gb_hash_slot(table[slot], mask) >= first ? count - len + smaller : smaller;
+    /* rank - before is the first slot's rank, which counts the wrapping cluster's slots from
+     * slot 0 on; spill of its keys there rank last instead. */
+    return rank - before - spill + smaller;
+}
 
 #if GB_DEVICE
 /* Inserts key into an open-addressing table of mask+1 slots (linear probing, 64-bit CAS).

@@ -1,21 +1,22 @@
 /* SPDX-License-Identifier: MIT */
-/* Voxel and edge hash tables (DESIGN §4): insertion with 64-bit CAS, compaction into dense ids
- * numbered by first occurrence, and lookup. All kernels bounds-check get_global_id(0) against
+/* Voxel and edge hash tables (DESIGN §4): insertion with 64-bit CAS, a compaction over the
+ * table's slots into canonical dense ids (the keys in order of fmix64; common/hash.h,
+ * gb_hash_cluster_id), and lookup. All kernels bounds-check get_global_id(0) against
  * p.n because the host pads global sizes to a multiple of the local size (PoCL has no
  * non-uniform work-groups). */
 #include "common/hash.h"
 #include "common/layout.h"
 #include "common/pack.h"
 
-/* Reads: nothing. Writes: table[0..p.n) = GB_KEY_EMPTY, first[0..p.n) = GB_ID_NONE.
- * Invariant: p.n is the capacity. */
-__kernel void gb_hash_clear(__global ulong *table, __global uint *first, gb_graph_params p)
+/* Reads: nothing. Writes: table[0..p.n) = GB_KEY_EMPTY. Invariant: p.n is the capacity. The
+ * compaction's flags and slot ids are written in full by each compaction, so they need no
+ * clearing. */
+__kernel void gb_hash_clear(__global ulong *table, gb_graph_params p)
 {
     uint i = get_global_id(0);
     if (i >= p.n)
         return;
     table[i] = GB_KEY_EMPTY;
-    first[i] = GB_ID_NONE;
 }
 
 /* Reads: keys[0..p.n). Writes: table (capacity p.mask+1), rec_slot[i] = slot of keys[i], or
@@ -53,53 +54,61 @@ __kernel void gb_edge_keys(const __global uint *src, const __global uint *dst, _
     keys[i] = (s == GB_ID_NONE || d == GB_ID_NONE) ? GB_KEY_EMPTY : gb_edge_key_pack(s, d);
 }
 
-/* Reads: rec_slot[0..p.n). Writes: first[slot] = smallest record index that holds the slot's key.
- * atomic_min is order-independent, so the result is the same whatever thread runs first. */
-__kernel void gb_hash_first(const __global uint *rec_slot, __global uint *first, gb_graph_params p)
+/* Reads: table[0..p.n) (p.n the capacity). Writes: flags[s] = 1 when slot s holds a key, else 0
+ * (the input of the exclusive scan that ranks the occupied slots). Streams 8 B in, 4 B out a slot. */
+__kernel void gb_hash_flag(const __global ulong *table, __global uint *flags, gb_graph_params p)
 {
-    uint i = get_global_id(0);
-    if (i >= p.n)
+    uint s = get_global_id(0);
+    if (s >= p.n)
         return;
-    uint slot = rec_slot[i];
-    /* first[slot] only decreases, so a plain read that is already <= i is final enough to skip
-     * the atomic: later records of a key then cost a load, not a serialising read-modify-write. */
-    if (slot != GB_ID_NONE && ((volatile __global uint *)first)[slot] > i)
-        atomic_min(&first[slot], i);
+    flags[s] = table[s] != GB_KEY_EMPTY ? 1u : 0u;
 }
 
-/* Reads: rec_slot, first. Writes: flags[i] = 1 when record i is its key's first occurrence. */
-__kernel void gb_hash_flag(const __global uint *rec_slot, const __global uint *first, __global uint *flags,
-                           gb_graph_params p)
+/* Reads: table (capacity p.mask + 1). Writes: spill[0] = gb_hash_wrap_spill(), the correction
+ * of the ranks for the cluster that wraps past the last slot. One work-item: a serial walk of
+ * that one cluster. */
+__kernel void gb_hash_wrap(const __global ulong *table, __global uint *spill, gb_graph_params p)
 {
-    uint i = get_global_id(0);
-    if (i >= p.n)
-        return;
-    uint slot = rec_slot[i];
-    flags[i] = (slot != GB_ID_NONE && first[slot] == i) ? 1u : 0u;
+    if (get_global_id(0) == 0)
+        spill[0] = gb_hash_wrap_spill(table, p.mask);
 }
 
-/* Reads: keys, rec_slot, first, rank (exclusive scan of the flags). Writes: ids[i] = dense id of
- * keys[i] (GB_ID_NONE without a key), dense_keys[id] = key, slot_ids[slot] = id. Ids count keys
- * in order of first occurrence, so they do not depend on which thread won a slot. */
-__kernel void gb_hash_assign(const __global ulong *keys, const __global uint *rec_slot, const __global uint *first,
-                             const __global uint *rank, __global uint *ids, __global ulong *dense_keys,
-                             __global uint *slot_ids, gb_graph_params p)
+/* Reads: table[0..p.n) (p.n the capacity, p.mask = p.n - 1; at least one slot empty), rank (the
+ * exclusive scan of gb_hash_flag's flags), spill[0] (gb_hash_wrap), p.num_segments = the
+ * number of distinct keys (the scan's total: the range of the ids, the segments of the CSRs by
+ * id). Writes: slot_ids[s] = canonical dense id of the key in slot s (gb_hash_cluster_id: the
+ * keys of smaller fmix64), GB_ID_NONE for an empty slot, and dense_keys[id] = that key.
+ * DESIGN §4: ids come from a compaction (prefix sum) over the occupied slots; they depend on the
+ * set of keys only, never on which thread won a slot. One work-item a slot: the table and ranks
+ * stream, a cluster's walk stays in cache, and dense_keys[id] lands within a cluster's length
+ * of rank[s] - spill. */
+__kernel void gb_hash_assign(const __global ulong *table, const __global uint *rank, const __global uint *spill,
+                             __global uint *slot_ids, __global ulong *dense_keys, gb_graph_params p)
+{
+    uint s = get_global_id(0);
+    if (s >= p.n)
+        return;
+    ulong key = table[s];
+    if (key == GB_KEY_EMPTY) {
+        slot_ids[s] = GB_ID_NONE;
+        return;
+    }
+    uint id = gb_hash_cluster_id(table, p.mask, s, rank[s], p.num_segments, spill[0]);
+    slot_ids[s] = id;
+    dense_keys[id] = key;
+}
+
+/* Reads: rec_slot[0..p.n) (gb_hash_insert's slots), slot_ids (after gb_hash_assign). Writes:
+ * ids[i] = slot_ids[rec_slot[i]], GB_ID_NONE for a record without a key: the records' dense
+ * ids, a lookup by slot (one gather a record). */
+__kernel void gb_hash_ids(const __global uint *rec_slot, const __global uint *slot_ids, __global uint *ids,
+                          gb_graph_params p)
 {
     uint i = get_global_id(0);
     if (i >= p.n)
         return;
     uint slot = rec_slot[i];
-    if (slot == GB_ID_NONE) {
-        ids[i] = GB_ID_NONE;
-        return;
-    }
-    uint f = first[slot];
-    uint id = rank[f];
-    ids[i] = id;
-    if (f == i) {
-        dense_keys[id] = keys[i];
-        slot_ids[slot] = id;
-    }
+    ids[i] = slot == GB_ID_NONE ? GB_ID_NONE : slot_ids[slot];
 }
 
 /* Reads: keys[0..p.n), table, slot_ids (after gb_hash_assign). Writes: ids[i] = dense id of

@@ -1,45 +1,79 @@
 /* SPDX-License-Identifier: MIT */
 #include "support/ref_graph.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "common/hash.h"
 #include "core/alloc.h"
 
-gb_status gb_ref_unique(const uint64_t *keys, uint32_t n, uint32_t *ids, uint64_t *dense_keys, uint32_t *count)
+/* Orders keys by fmix64, the order of the device's dense ids. */
+static int cmp_fmix(const void *a, const void *b)
 {
-    uint32_t cap = 1;
-    while (cap < 2u * (uint64_t)n + 1u)
-        cap <<= 1;
-    uint64_t *tk = gb_malloc_array(cap, sizeof *tk);
-    uint32_t *tid = gb_malloc_array(cap, sizeof *tid);
+    uint64_t x = gb_hash_fmix64(*(const uint64_t *)a), y = gb_hash_fmix64(*(const uint64_t *)b);
+    return (x > y) - (x < y);
+}
+
+gb_status gb_ref_unique(const uint64_t *keys, uint32_t n, uint32_t capacity, uint32_t *ids, uint64_t *dense_keys,
+                        uint32_t *count)
+{
+    gb_status st = GB_OK;
+    const uint32_t mask = capacity - 1u;
+    uint64_t *tk = gb_malloc_array(capacity, sizeof *tk);
+    uint32_t *tid = gb_malloc_array(capacity, sizeof *tid);
+    *count = 0;
     if (!tk || !tid) {
-        gb_free(tk);
-        gb_free(tid);
-        return GB_NOMEM;
+        st = GB_NOMEM;
+        goto done;
     }
-    memset(tk, 0xff, (size_t)cap * sizeof *tk);
+    /* Serial linear probing at the device's capacity, for its full status only: the ids are
+     * the distinct keys sorted by fmix64, computed without the table's clusters, so that this
+     * checks the device's slot-wise ranking rather than repeating it. */
+    memset(tk, 0xff, (size_t)capacity * sizeof *tk);
     uint32_t m = 0;
     for (uint32_t i = 0; i < n; i++) {
         uint64_t k = keys[i];
-        if (k == GB_KEY_EMPTY) {
-            ids[i] = GB_ID_NONE;
+        if (k == GB_KEY_EMPTY)
             continue;
+        uint32_t s = gb_hash_slot(k, mask), probe = 0;
+        while (tk[s] != GB_KEY_EMPTY && tk[s] != k && probe++ < mask)
+            s = (s + 1u) & mask;
+        if (tk[s] != k && tk[s] != GB_KEY_EMPTY) {
+            st = GB_TABLE_FULL;
+            goto done;
         }
-        uint32_t s = gb_hash_slot(k, cap - 1u);
-        while (tk[s] != GB_KEY_EMPTY && tk[s] != k)
-            s = (s + 1u) & (cap - 1u);
         if (tk[s] == GB_KEY_EMPTY) {
             tk[s] = k;
-            tid[s] = m;
             dense_keys[m++] = k;
         }
+    }
+    if (m == capacity) {
+        st = GB_TABLE_FULL;
+        goto done;
+    }
+    qsort(dense_keys, m, sizeof *dense_keys, cmp_fmix);
+    *count = m;
+    /* The records' ids by key: each dense key's slot gets its id. */
+    for (uint32_t id = 0; id < m; id++) {
+        uint32_t s = gb_hash_slot(dense_keys[id], mask);
+        while (tk[s] != dense_keys[id])
+            s = (s + 1u) & mask;
+        tid[s] = id;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        uint64_t k = keys[i];
+        ids[i] = GB_ID_NONE;
+        if (k == GB_KEY_EMPTY)
+            continue;
+        uint32_t s = gb_hash_slot(k, mask);
+        while (tk[s] != k)
+            s = (s + 1u) & mask;
         ids[i] = tid[s];
     }
-    *count = m;
+done:
     gb_free(tk);
     gb_free(tid);
-    return GB_OK;
+    return st;
 }
 
 uint32_t gb_ref_scan(const uint32_t *in, uint32_t *out, uint32_t n)

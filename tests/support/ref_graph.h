@@ -3,15 +3,21 @@
 #define GB_TESTS_REF_GRAPH_H
 
 /* Serial host references of the graph kernels (STYLE B5): a plain hash and a stable counting
- * sort. The device numbers dense ids by first occurrence, exactly as gb_ref_unique does, so ids
- * are compared directly as well as through order-free checks. Arrays are the caller's. */
+ * sort. The device's dense ids are canonical (the keys in order of fmix64: they depend on the
+ * set of keys only, DESIGN §4), and gb_ref_unique computes the same ones by a sort, so ids are
+ * compared directly as well as through order-free checks.
+ * Arrays are the caller's. */
 #include <stdint.h>
 
 #include "core/status.h"
 
-/* ids[i] = dense id of keys[i] by first occurrence (0xffffffff for 0xffff...ff, "no key"),
- * dense_keys[id] = key, *count = distinct keys. GB_NOMEM when the scratch table fails. */
-gb_status gb_ref_unique(const uint64_t *keys, uint32_t n, uint32_t *ids, uint64_t *dense_keys, uint32_t *count);
+/* ids[i] = dense id of keys[i] (0xffffffff for 0xffff...ff, "no key"): the distinct keys in
+ * order of gb_hash_fmix64, as gb_cl_hash_compact numbers them; dense_keys[id] = key, *count =
+ * distinct keys. capacity (a power of two) is the device table's, for its full status only:
+ * GB_TABLE_FULL when the keys leave no slot empty (or do not fit); GB_NOMEM when the scratch
+ * table fails. */
+gb_status gb_ref_unique(const uint64_t *keys, uint32_t n, uint32_t capacity, uint32_t *ids, uint64_t *dense_keys,
+                        uint32_t *count);
 
 /* Exclusive prefix sum; returns the total. */
 uint32_t gb_ref_scan(const uint32_t *in, uint32_t *out, uint32_t n);

@@ -484,7 +484,8 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 /* A record's refinement byte (gb_gbgi_keys): bits 0-2 its octant in its voxel, GB_OCT_LIT when
  * it is lit (gb_gbgi_record_lit), GB_OCT_DIRECT when its own light sample found the light
  * (gb_gbgi_record_direct), GB_OCT_NEAR when its continuation hit a surface within a cell
- * (gb_gbgi_record_near). */
+ * (gb_gbgi_record_near), GB_OCT_CHAIN when its Eb holds light found through a specular chain
+ * (GB_REC_CHAIN_EMIT; gb_gbgi_irradiance). */
 #define GB_OCT_LIT 8u
 #define GB_OCT_DIRECT 16u
 #define GB_OCT_NEAR 32u

@@ -586,7 +586,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
                 ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
-            if (!(rec->mat[i] & GB_REC_CHAIN_EMIT)) { /* found directly: averaged as bounce light */
+            if (!(rec->mat[i] & GB_REC_CHAIN_EMIT)) { /* no refraction: averaged as bounce light */
                 ind = gb_vec3_add(ind, em);
                 em = gb_v3s(0.0f);
             }

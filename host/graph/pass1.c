@@ -96,6 +96,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                             gb_vec3 *emit, uint64_t *rays)
 {
     gb_vec3 T = gb_v3s(1.0f);
+    /* Whether the chain since the last record refracted (GB_REC_CHAIN_EMIT). */
+    int refracted = 0;
     /* Throughput of the whole path so far, for the roulette at chain vertices. */
     gb_vec3 beta = gb_v3s(1.0f);
     uint32_t prev = GB_ID_NONE;
@@ -128,7 +130,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 *pix = gb_vec3_add(*pix, c);
             else {
                 add3(rec->eb, prev, c);
-                if (last != LAST_RECORD)
+                if (refracted)
                     rec->mat[prev] |= GB_REC_CHAIN_EMIT;
             }
         }
@@ -165,7 +167,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                                 *pix = gb_vec3_add(*pix, c);
                             } else {
                                 add3(rec->eb, prev, c);
-                                rec->mat[prev] |= GB_REC_CHAIN_EMIT;
+                                if (refracted)
+                                    rec->mat[prev] |= GB_REC_CHAIN_EMIT;
                             }
                         }
                     }
@@ -180,6 +183,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 break;
             T = gb_vec3_mul(T, bs.weight);
             beta = gb_vec3_mul(beta, bs.weight);
+            refracted |= transmit;
             last = (bs.flags & GB_SAMPLE_DELTA) ? LAST_DELTA : LAST_GLOSSY;
             last_pdf = bs.pdf;
             last_p = sf.p;
@@ -272,6 +276,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
         }
         beta = gb_v3s(1.0f); /* a new segment starts: chain roulette follows its own throughput */
         T = Tn;
+        refracted = 0;
         prev = r;
         last = LAST_RECORD;
         last_pdf = bs.pdf;

@@ -141,7 +141,7 @@ GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min)
 /* Record flags (bits 16.. of a record's material word; the low 16 bits are the material id). */
 #define GB_REC_HAS_NEXT (1u << 16) /* the continuation reached the next record (index + 1) */
 #define GB_REC_PRIMARY (1u << 17)  /* first non-specular vertex of a camera path */
-#define GB_REC_CHAIN_EMIT (1u << 18) /* its Eb holds light found through a specular chain */
+#define GB_REC_CHAIN_EMIT (1u << 18) /* its Eb holds light found through a chain that refracted */
 #define GB_REC_MAT_MASK 0xffffu
 
 /* A pixel sample's first record is a camera-only ("query") record, index q in the round's query
@@ -485,7 +485,7 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
  * it is lit (gb_gbgi_record_lit), GB_OCT_DIRECT when its own light sample found the light
  * (gb_gbgi_record_direct), GB_OCT_NEAR when its continuation hit a surface within a cell
  * (gb_gbgi_record_near), GB_OCT_CHAIN when its Eb holds light found through a specular chain
- * (GB_REC_CHAIN_EMIT; gb_gbgi_irradiance). */
+ * that refracted (GB_REC_CHAIN_EMIT; gb_gbgi_irradiance). */
 #define GB_OCT_LIT 8u
 #define GB_OCT_DIRECT 16u
 #define GB_OCT_NEAR 32u

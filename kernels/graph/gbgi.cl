@@ -406,10 +406,10 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
 /* Irradiance vectors (common/gbgi.h), once per voxel after the transfer: the direct ones (the
  * light samples, scaled by gb_gbgi_cover) g[3v + c] = G_c, and the sums that gb_gbgi_smooth makes
  * the indirect (T, c) of: gi[3v + c] the continuations times the transfer's L, plus the
- * emission they found directly (no specular chain between), in world directions, with
+ * emission they found directly or through reflections only, in world directions, with
  * gi[3v].w the voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of
  * its lit records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys); gc[v] the same at each
- * record's own cosine; ge[3v + c] the emission found through chains (GB_OCT_CHAIN), in world
+ * record's own cosine; ge[3v + c] the emission found through refraction (GB_OCT_CHAIN), in world
  * directions (xyz) and at the own cosine (w). A mostly
  * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
  * the diffuse coupling g(n_v·ω) (g(cos) at the record's own normal for the own-cosine sums) and
@@ -449,10 +449,11 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         uint node = p_node[q];
         if (node != GB_ID_NONE)
             ind = gb_vec3_scale(gb_vec3_mul(ld_tb(p_ebtb, q, p.tb_scale), ld4(l, node)), p_iqb[q]);
-        /* Emission the continuation found directly (no specular chain between: light that
-         * BSDF sampling found, MIS-weighted against the light samples) is as smooth as the
-         * bounce light and is averaged over the neighbourhood with it; light found through a
-         * chain (a caustic) stays the voxel's own (ge). */
+        /* Emission the continuation found directly (light that BSDF sampling found,
+         * MIS-weighted against the light samples) or through a chain of reflections only (a
+         * lamp seen in a mirror) is as smooth as the bounce light and is averaged over the
+         * neighbourhood with it; light found through a chain that refracted (a caustic under
+         * glass) stays the voxel's own (ge). */
         if (!(oct[vox_recs[q]] & GB_OCT_CHAIN)) {
             ind = gb_vec3_add(ind, em);
             em = gb_v3s(0.0f);
@@ -521,8 +522,8 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
  * neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split flag and see the
  * light as it does (gb_gbgi_lit_agree), each weighing its record count, in a fixed order), each
  * neighbour's sums turned into the voxel's normal frame (gb_vec3_rotate_between), or of the
- * voxel alone with GB_GBGI_SHARP_INDIRECT; plus the voxel's own light found through chains
- * (ge). They stay apart from the direct ones: the gather
+ * voxel alone with GB_GBGI_SHARP_INDIRECT; plus the voxel's own light found through refracting
+ * chains (ge). They stay apart from the direct ones: the gather
  * clamps each at the pixel's normal on its own, so that indirect light from beyond a pixel's
  * horizon (a neighbour's on a bump) cannot cancel direct light it sees. Reads: gi (sums,
  * counts, split flags), the voxel table (vtable, vslot_ids; mask vmask), vkeys and the voxels'

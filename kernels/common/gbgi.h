@@ -429,9 +429,7 @@ GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *
  * GB_GBGI_NEAR cells of the record's voxel (cell edge h at its level, gb_gbgi_voxel_cell):
  * what occluders as close as the voxel itself look like (the underside of a shelf, a corner,
  * a contact gap). pos: 3 floats per record. Squared lengths, products only, as the keys. */
-#ifndef GB_GBGI_NEAR
-#define GB_GBGI_NEAR 1.0f
-#endif
+#define GB_GBGI_NEAR 1.0f /* ½: no effect on indirect_room, 2 and 4: less (README, item 2) */
 GB_FN int gb_gbgi_record_near(const gb_gbgi_params *p, const GB_GLOBAL float *pos, const GB_GLOBAL gb_u32 *mat,
                               gb_u32 i, gb_u32 n)
 {

@@ -69,7 +69,7 @@ GB_FN gb_vec3 eval_f(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi, int diff
 
 /* Reads: pos, n_oct, mat of every record. Writes: keys[i] (DESIGN §4 packing) or GB_KEY_EMPTY
  * with status GB_KERR_KEY_RANGE when the point is outside the key's range. With oct
- * (not NULL), also the refinement test's octant and lit bit of each record. */
+ * (not NULL), also each record's byte for the refinement test and the irradiance kernel. */
 __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct, const __global uint *mat,
                            __global ulong *keys, gb_gbgi_params p, __global uint *status,
                            const __global float *ll, __global uchar *oct)
@@ -84,7 +84,8 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     keys[i] = k;
     /* For the refinement test (oct not NULL): the record's octant, bit 3 when it is lit, bit 4
      * (GB_OCT_DIRECT) when its own light sample is, bit 5 (GB_OCT_NEAR) when its continuation
-     * hit a surface within a cell. */
+     * hit a surface within a cell, bit 6 (GB_OCT_CHAIN, for gb_gbgi_irradiance) when it found
+     * light through a chain that refracted. */
     if (oct)
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
                          (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u) |

@@ -66,7 +66,7 @@ static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *ke
         assert_int_equal(gb_cl_hash_init(g, capacity, &h), GB_OK);
         r.st = gb_cl_hash_insert(g, &h, kb, n, slots);
         if (r.st == GB_OK)
-            r.st = gb_cl_hash_compact(g, &h, kb, slots, n, ids, dense, &r.count);
+            r.st = gb_cl_hash_compact(g, &h, slots, n, ids, dense, &r.count);
     }
     if (r.st == GB_OK) {
         assert_int_equal(gb_cl_hash_lookup(g, &h, kb, n, ids2), GB_OK);

@@ -240,7 +240,7 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     rows[nrows] = (row){"compact", n, 40.0 * cap + 8.0 * distinct, 0, 0};
     {
         TIME_BEST(rows[nrows].dev_s, first_run, (void)0,
-                  TRY(gb_cl_hash_compact(g, &vh, d_keys, d_slot, n, NULL, d_dense, &nv)));
+                  TRY(gb_cl_hash_compact(g, &vh, d_slot, n, NULL, d_dense, &nv)));
         double best = 1e30;
         for (int r = 0; r < reps; r++) {
             double t0 = now_s();
@@ -344,7 +344,7 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
         rows[nrows++].host_s = best;
     }
     uint32_t ne = 0;
-    TRY(gb_cl_hash_compact(g, &eh, d_ekeys, d_eslot, n, d_eids, d_edense, &ne));
+    TRY(gb_cl_hash_compact(g, &eh, d_eslot, n, d_eids, d_edense, &ne));
     /* csr_build of records by voxel: the bytes of its two passes (gb_cl_csr_bytes). */
     HOST_ALLOC(off, nv + 1u);
     HOST_ALLOC(fill, nv);

@@ -259,14 +259,12 @@ fail:
     return st;
 }
 
-gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem rec_slot, uint32_t n, cl_mem ids,
+gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids,
                              cl_mem dense_keys, uint32_t *count)
 {
     gb_status st = GB_OK;
     uint32_t total = 0;
     gb_graph_params p = params(h->capacity, h->capacity - 1u, 0, 0);
-    /* The dense keys come from the table itself: keys is what was inserted, not read again. */
-    (void)keys;
     *count = 0;
     if (n == 0)
         return GB_OK;
@@ -358,7 +356,7 @@ gb_status gb_cl_hash_unique(gb_cl_graph *g, cl_mem keys, uint32_t n, uint32_t ca
             goto fail;
         st = gb_cl_hash_insert(g, h, keys, n, rec_slot);
         if (st == GB_OK)
-            st = gb_cl_hash_compact(g, h, keys, rec_slot, n, ids, dense_keys, count);
+            st = gb_cl_hash_compact(g, h, rec_slot, n, ids, dense_keys, count);
         if (st != GB_TABLE_FULL)
             break;
         if (capacity >= (1u << 31)) {

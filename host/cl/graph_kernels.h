@@ -63,22 +63,22 @@ gb_status gb_cl_hash_clear(gb_cl_graph *g, gb_cl_hash *h);
  * last empty slot exactly returns GB_OK, and gb_cl_hash_compact() reports it full. */
 gb_status gb_cl_hash_insert(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t n, cl_mem rec_slot);
 
-/* After one gb_cl_hash_insert() of the same keys and rec_slot since the table was cleared
+/* After one gb_cl_hash_insert() with rec_slot since the table was cleared
  * (gb_cl_hash_init or gb_cl_hash_clear; insert all keys of a round in one call): gives every
  * distinct key a canonical dense id, writes ids[i] (n uint; GB_ID_NONE for "no key"),
  * dense_keys[id] (room for n ulong) and the table's slot ids, and reads back *count, the number
  * of distinct keys. The id of a key is the number of distinct keys whose gb_hash_fmix64 is
  * smaller (fmix64 is a bijection, so dense_keys is sorted by it): it depends on the set of keys
  * only, never on the order of keys[], on which thread won an atomic, on the work-group size or
- * on the table's capacity. The ids are not in order of first occurrence. keys is not read (the
- * dense keys come from the table). ids may be NULL: then only the dense keys, the slot ids and
+ * on the table's capacity. The ids are not in order of first occurrence. The dense keys come
+ * from the table. ids may be NULL: then only the dense keys, the slot ids and
  * *count are written, and gb_cl_hash_ids() gives the records' ids later. GB_TABLE_FULL (logged
  * at debug level) when no slot is empty, with *count 0 and no ids, dense keys or slot ids
  * written: retry with a larger table. Streams over the capacity (DESIGN §4's compaction over
  * occupied slots): a flag pass, a work-efficient scan of the flags (gb_cl_scan), an assign
  * pass per slot that ranks its key within its cluster of occupied slots (gb_hash_cluster_id in
  * common/hash.h), then one gather per record for ids. */
-gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, cl_mem rec_slot, uint32_t n, cl_mem ids,
+gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids,
                              cl_mem dense_keys, uint32_t *count);
 
 /* After gb_cl_hash_compact(): ids[i] = dense id of the key in slot rec_slot[i] (n uint, the

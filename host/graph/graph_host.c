@@ -118,15 +118,15 @@ static gb_status refine_voxels(const gb_records *rec, const gb_gbgi_params *grid
         return gb_errorf(GB_NOMEM, "gbgi: out of host memory for the refinement test of %u voxels", nv);
     for (uint32_t i = 0; i < n; i++) {
         uint32_t k, v = gr->rec_voxel[i];
-        gb_gbgi_voxel_key_octant(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]), rec->mat[i] & GB_REC_MAT_MASK, 0u,
-                                 &k);
+        uint64_t key = gb_gbgi_voxel_key_octant(grid, ld3(rec->pos, i), gb_oct_decode(rec->n_oct[i]),
+                                                rec->mat[i] & GB_REC_MAT_MASK, 0u, &k);
         uint32_t *c = &cnt[32 * (size_t)v];
         c[k]++;
         if (gb_gbgi_record_lit(rec->ll, rec->mat, i, n))
             c[8 + k]++;
         if (gb_gbgi_record_direct(rec->ll, i))
             c[16 + k]++;
-        if (gb_gbgi_record_near(grid, rec->pos, rec->mat, i, n))
+        if (gb_gbgi_record_near(grid, rec->pos, rec->mat, i, n, key))
             c[24 + k]++;
     }
     uint8_t *split = gb_malloc_array(nv ? nv : 1, 1);

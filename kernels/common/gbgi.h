@@ -426,22 +426,18 @@ GB_FN int gb_gbgi_record_lit(const GB_GLOBAL float *ll, const GB_GLOBAL gb_u32 *
 }
 
 /* Whether record i's continuation found its next record (a non-specular hit) within
- * GB_GBGI_NEAR cells of the record's voxel (cell edge h at its level, gb_gbgi_voxel_cell):
- * what occluders as close as the voxel itself look like (the underside of a shelf, a corner,
- * a contact gap). pos: 3 floats per record. Squared lengths, products only, as the keys. */
+ * GB_GBGI_NEAR cells of the record's voxel (key: its voxel key, whose level gives the cell edge;
+ * GB_KEY_EMPTY: not near): what occluders as close as the voxel itself look like (the
+ * underside of a shelf, a corner, a contact gap). pos: 3 floats per record. Squared lengths,
+ * products only, as the keys. */
 #define GB_GBGI_NEAR 1.0f /* ½: no effect on indirect_room, 2 and 4: less (README, item 2) */
 GB_FN int gb_gbgi_record_near(const gb_gbgi_params *p, const GB_GLOBAL float *pos, const GB_GLOBAL gb_u32 *mat,
-                              gb_u32 i, gb_u32 n)
+                              gb_u32 i, gb_u32 n, gb_u64 key)
 {
-    if (!(mat[i] & GB_REC_HAS_NEXT) || i + 1u >= n)
+    if (key == GB_KEY_EMPTY || !(mat[i] & GB_REC_HAS_NEXT) || i + 1u >= n)
         return 0;
-    gb_u32 level;
-    float cx, cy, cz;
-    gb_vec3 a = gb_v3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-    if (!gb_gbgi_voxel_cell(p, a, 0u, &level, &cx, &cy, &cz))
-        return 0;
-    float h = GB_GBGI_NEAR * p->h0 * gb_pow2f((int)level);
-    float dx = pos[3 * i + 3] - a.x, dy = pos[3 * i + 4] - a.y, dz = pos[3 * i + 5] - a.z;
+    float h = GB_GBGI_NEAR * p->h0 * gb_pow2f((int)gb_voxel_key_level(key));
+    float dx = pos[3 * i + 3] - pos[3 * i], dy = pos[3 * i + 4] - pos[3 * i + 1], dz = pos[3 * i + 5] - pos[3 * i + 2];
     return dx * dx + dy * dy + dz * dz < h * h;
 }
 

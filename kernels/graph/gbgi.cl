@@ -89,7 +89,7 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
     if (oct)
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
                          (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u) |
-                         (gb_gbgi_record_near(&p, pos, mat, i, p.num_records) ? GB_OCT_NEAR : 0u) |
+                         (gb_gbgi_record_near(&p, pos, mat, i, p.num_records, k) ? GB_OCT_NEAR : 0u) |
                          ((mat[i] & GB_REC_CHAIN_EMIT) ? GB_OCT_CHAIN : 0u));
 }
 

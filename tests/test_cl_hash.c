@@ -298,6 +298,23 @@ static void test_voxel_insert_adversarial_keys(void **state)
         assert_int_equal(r.count, m);
         result_free(&r);
     }
+    /* 2100 keys homed at slot 0 of an 8192-slot table, with 2000 random ones: the cluster from
+     * slot 0 covers the compaction's whole second chunk of 1024 slots (a chunk that owns no
+     * cluster start) and runs into the third, and the random keys make short clusters beside
+     * it in the chunks' vector path. */
+    {
+        const uint32_t mask2 = 8191, m2 = 2100, extra = 2000;
+        keys_homed(keys, m2, mask2, 0, 0, 0);
+        uint64_t *rnd = random_keys(extra, extra, 31);
+        for (uint32_t i = 0; i < extra; i++)
+            keys[m2 + i] = rnd[i];
+        gb_free(rnd);
+        for (uint32_t i = m2 + extra; i < n; i++)
+            keys[i] = keys[(i * 7919u) % (m2 + extra)];
+        r = run_device(ctx, 64, keys, n, mask2 + 1u);
+        check_against_ref(keys, n, &r);
+        result_free(&r);
+    }
     gb_free(keys);
 }
 

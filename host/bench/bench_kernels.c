@@ -17,6 +17,7 @@
 #include "cl/graph_kernels.h"
 #include "cl/launch.h"
 #include "cl/program.h"
+#include "common/hash.h"
 #include "common/pack.h"
 #include "common/rng.h"
 #include "core/alloc.h"
@@ -201,7 +202,7 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
         gb_free(pool);
     }
     HOST_ALLOC(table, cap);
-    HOST_ALLOC(rank, cap);
+    HOST_ALLOC(rank, gb_hash_chunks(cap));
     HOST_ALLOC(slot_ids, cap);
     HOST_ALLOC(slot, n);
     HOST_ALLOC(ids, n);
@@ -231,13 +232,13 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
         rows[nrows++].host_s = best;
     }
     /* compact: the compaction over the table's cap slots (ids NULL: the records' ids are the
-     * voxel_ids row). Per slot: gb_hash_flag reads the key (8 B) and writes a flag (4 B); the
-     * scan of the flags moves 12 B (as the scan row); gb_hash_assign reads the key (8 B, the
-     * table being far larger than the caches) and its rank (4 B) and writes the slot id
-     * (4 B); per distinct key it writes the dense key (8 B). A cluster's neighbouring keys,
-     * read by the walk of each of its slots, are in cache and not counted. items are the
-     * records (n), as in the other rows, so that items/s compare with earlier builds. */
-    rows[nrows] = (row){"compact", n, 40.0 * cap + 8.0 * distinct, 0, 0};
+     * voxel_ids row), in chunks of GB_HASH_CHUNK slots. Per slot: gb_hash_count reads the key
+     * (8 B) and writes its occupancy bit; gb_hash_assign reads the bit and the key again (8 B,
+     * the table being far larger than the caches) and writes the slot id (4 B); per distinct key
+     * it writes the dense key (8 B); per chunk the scan of the counts moves 12 B. A cluster's
+     * keys, read again while it is ranked, are in cache and not counted. items are the records
+     * (n), as in the other rows, so that items/s compare with earlier builds. */
+    rows[nrows] = (row){"compact", n, (20.0 + 2.0 / 8.0) * cap + 8.0 * distinct + 12.0 * gb_hash_chunks(cap), 0, 0};
     {
         TIME_BEST(rows[nrows].dev_s, first_run, (void)0,
                   TRY(gb_cl_hash_compact(g, &vh, d_slot, n, NULL, d_dense, &nv)));

@@ -66,24 +66,17 @@ void gb_omp_hash_lookup(const uint64_t *table, uint32_t mask, const uint32_t *sl
 uint32_t gb_omp_hash_compact(const uint64_t *table, uint32_t mask, uint32_t *rank, uint32_t *slot_ids,
                              uint64_t *dense_keys)
 {
-    uint32_t cap = mask + 1u;
+    uint32_t cap = mask + 1u, chunks = gb_hash_chunks(cap);
 #pragma omp parallel for schedule(static)
-    for (uint32_t s = 0; s < cap; s++)
-        rank[s] = table[s] != GB_KEY_EMPTY;
-    uint32_t count = gb_omp_scan(rank, rank, cap);
+    for (uint32_t t = 0; t < chunks; t++)
+        rank[t] = gb_hash_chunk_count(table, mask, t);
+    uint32_t count = gb_omp_scan(rank, rank, chunks);
     if (count == cap)
         return count;
     uint32_t spill = gb_hash_wrap_spill(table, mask);
 #pragma omp parallel for schedule(static)
-    for (uint32_t s = 0; s < cap; s++) {
-        if (table[s] == GB_KEY_EMPTY) {
-            slot_ids[s] = GB_ID_NONE;
-            continue;
-        }
-        uint32_t id = gb_hash_cluster_id(table, mask, s, rank[s], count, spill);
-        slot_ids[s] = id;
-        dense_keys[id] = table[s];
-    }
+    for (uint32_t t = 0; t < chunks; t++)
+        gb_hash_chunk_assign(table, mask, t, rank[t], count, spill, slot_ids, dense_keys);
     return count;
 }
 

@@ -8,6 +8,7 @@
 #include "cl/check.h"
 #include "cl/launch.h"
 #include "cl/program.h"
+#include "common/hash.h"
 #include "common/layout.h"
 #include "common/pack.h"
 #include "core/alloc.h"
@@ -19,7 +20,7 @@ enum { P_HASH = P_GRAPH, P_SCAN = P_GRAPH, P_CSR = P_GRAPH, P_SEGSUM = P_GRAPH, 
 static const char *const program_names[P_COUNT] = {"graph/graph.cl"};
 
 enum {
-    K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_FLAG, K_HASH_WRAP, K_HASH_ASSIGN, K_HASH_IDS, K_HASH_LOOKUP,
+    K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_COUNT, K_HASH_WRAP, K_HASH_ASSIGN, K_HASH_IDS, K_HASH_LOOKUP,
     K_SCAN_REDUCE, K_SCAN_TILE, K_CSR_PARTITION, K_CSR_BUCKET, K_CSR_PERMUTE, K_SEGSUM,
     K_TRANSFER, K_COUNT
 };
@@ -28,7 +29,7 @@ static const struct {
     const char *name;
 } kernel_defs[K_COUNT] = {
     {P_HASH, "gb_hash_clear"},   {P_HASH, "gb_hash_insert"},   {P_HASH, "gb_edge_keys"},
-    {P_HASH, "gb_hash_flag"},    {P_HASH, "gb_hash_wrap"},     {P_HASH, "gb_hash_assign"},
+    {P_HASH, "gb_hash_count"},   {P_HASH, "gb_hash_wrap"},     {P_HASH, "gb_hash_assign"},
     {P_HASH, "gb_hash_ids"},
     {P_HASH, "gb_hash_lookup"},  {P_SCAN, "gb_scan_reduce"},   {P_SCAN, "gb_scan_tile"},
     {P_CSR, "gb_csr_partition"}, {P_CSR, "gb_csr_bucket"},
@@ -198,7 +199,10 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
     if (!h->table || h->allocated < capacity) {
         gb_cl_hash_cleanup(g, h);
         if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 8u, NULL, &h->table)) != GB_OK ||
-            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->rank)) != GB_OK ||
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)gb_hash_chunks(capacity) * 4u, NULL,
+                                      &h->rank)) != GB_OK ||
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, ((size_t)capacity + 63u) / 64u * 8u, NULL,
+                                      &h->occ)) != GB_OK ||
             (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 4u, NULL, &h->slot_ids)) != GB_OK) {
             gb_cl_hash_cleanup(g, h);
             return st;
@@ -214,6 +218,7 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
 void gb_cl_hash_cleanup(gb_cl_graph *g, gb_cl_hash *h)
 {
     gb_cl_buffer_release(g->ctx, &h->slot_ids);
+    gb_cl_buffer_release(g->ctx, &h->occ);
     gb_cl_buffer_release(g->ctx, &h->rank);
     gb_cl_buffer_release(g->ctx, &h->table);
     h->capacity = 0;
@@ -268,13 +273,16 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uin
     *count = 0;
     if (n == 0)
         return GB_OK;
-    /* Occupancy flags, ranked in place by the scan (h->rank serves as both). */
-    cl_kernel k = g->kernels[K_HASH_FLAG];
+    /* The chunks' occupied slots, ranked in place by the scan (h->rank serves as both). Both
+     * chunk kernels are a serial loop per work-item: work-groups of one, like the CSR's. */
+    uint32_t chunks = gb_hash_chunks(h->capacity);
+    cl_kernel k = g->kernels[K_HASH_COUNT];
     ARG(k, 0, h->table);
     ARG(k, 1, h->rank);
-    ARG(k, 2, p);
-    if ((st = launch(g, k, h->capacity)) != GB_OK ||
-        (st = gb_cl_scan(g, h->rank, h->rank, h->capacity, &total)) != GB_OK)
+    ARG(k, 2, h->occ);
+    ARG(k, 3, p);
+    if ((st = gb_cl_launch(g->ctx, k, chunks, 1)) != GB_OK ||
+        (st = gb_cl_scan(g, h->rank, h->rank, chunks, &total)) != GB_OK)
         goto fail;
     /* No empty slot: no cluster has a first slot, and the insert may have been lucky to fit the
      * last key; the same status as a key that found no room, so the caller retries larger. */
@@ -291,12 +299,13 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uin
     p.num_segments = total;
     k = g->kernels[K_HASH_ASSIGN];
     ARG(k, 0, h->table);
-    ARG(k, 1, h->rank);
-    ARG(k, 2, g->spill);
-    ARG(k, 3, h->slot_ids);
-    ARG(k, 4, dense_keys);
-    ARG(k, 5, p);
-    if ((st = launch(g, k, h->capacity)) != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
+    ARG(k, 1, h->occ);
+    ARG(k, 2, h->rank);
+    ARG(k, 3, g->spill);
+    ARG(k, 4, h->slot_ids);
+    ARG(k, 5, dense_keys);
+    ARG(k, 6, p);
+    if ((st = gb_cl_launch(g->ctx, k, chunks, 1)) != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
         goto fail;
     *count = total;
 fail:

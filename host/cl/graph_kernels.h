@@ -37,13 +37,14 @@ double gb_cl_graph_build_seconds(const gb_cl_graph *g);
 int gb_cl_graph_cached_programs(const gb_cl_graph *g);
 
 /* An open-addressing table of 64-bit keys on the device (DESIGN §4): table[capacity] keys,
- * rank[capacity] (the compaction's occupancy flags, then their exclusive scan), slot_ids[capacity]
+ * rank[gb_hash_chunks(capacity)] (the compaction's counts of occupied slots per chunk, then their
+ * exclusive scan), occ[capacity / 64] (its occupancy bits, 64 slots a word), slot_ids[capacity]
  * (dense id of each slot, GB_ID_NONE for an empty one, after gb_cl_hash_compact). The
  * caller owns the struct, zeroed before first use; gb_cl_hash_init() allocates the buffers (or
  * keeps those of an earlier use when they are large enough: a table reused round after round
  * costs no new pages) and clears the table, gb_cl_hash_cleanup() releases them. */
 typedef struct gb_cl_hash {
-    cl_mem table, rank, slot_ids;
+    cl_mem table, rank, occ, slot_ids;
     uint32_t capacity;  /* power of two */
     uint32_t allocated; /* slots the buffers hold (>= capacity) */
 } gb_cl_hash;
@@ -75,8 +76,9 @@ gb_status gb_cl_hash_insert(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t
  * *count are written, and gb_cl_hash_ids() gives the records' ids later. GB_TABLE_FULL (logged
  * at debug level) when no slot is empty, with *count 0 and no ids, dense keys or slot ids
  * written: retry with a larger table. Streams over the capacity (DESIGN §4's compaction over
- * occupied slots): a flag pass, a work-efficient scan of the flags (gb_cl_scan), an assign
- * pass per slot that ranks its key within its cluster of occupied slots (gb_hash_cluster_id in
+ * occupied slots) in chunks of GB_HASH_CHUNK slots: a pass that counts each chunk's occupied
+ * slots, a work-efficient scan of the counts (gb_cl_scan), an assign pass that ranks the keys
+ * of each cluster of occupied slots starting in the chunk (gb_hash_chunk_assign in
  * common/hash.h), then one gather per record for ids. */
 gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids,
                              cl_mem dense_keys, uint32_t *count);

@@ -9,24 +9,26 @@
  * low, structured bits of packed voxel keys over the whole word. It is a bijection of 64-bit
  * words, so it also orders the keys: the dense ids of DESIGN §4 count the keys of smaller
  * fmix64 (gb_hash_cluster_id). Shared with the host so that tests can build keys that all hash
- * to one slot. */
+ * to one slot. GB_HASH_FMIX64_STEPS applies it in place to a variable of a 64-bit type, also a
+ * vector one. */
+#define GB_HASH_FMIX64_STEPS(k) \
+    ((k) ^= (k) >> 33, (k) *= 0xff51afd7ed558ccdUL, (k) ^= (k) >> 33, (k) *= 0xc4ceb9fe1a85ec53UL, (k) ^= (k) >> 33)
+
 GB_FN gb_u64 gb_hash_fmix64(gb_u64 k)
 {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdUL;
-    k ^= k >> 33;
-    k *= 0xc4ceb9fe1a85ec53UL;
-    k ^= k >> 33;
+    GB_HASH_FMIX64_STEPS(k);
     return k;
 }
 
 /* Home slot of key in a table of mask+1 slots (a power of two up to 2^31): the top bits of its
  * fmix64, so that home slots rise with fmix64 (the order of the ids) at every capacity. The
  * multiply is the shift by 32 - log2(mask + 1) without a shift by 32 at one slot. */
-GB_FN gb_u32 gb_hash_slot(gb_u64 key, gb_u32 mask)
+GB_FN gb_u32 gb_hash_slot_of(gb_u64 fmix, gb_u32 mask)
 {
-    return (gb_u32)(((gb_hash_fmix64(key) >> 32) * ((gb_u64)mask + 1u)) >> 32);
+    return (gb_u32)(((fmix >> 32) * ((gb_u64)mask + 1u)) >> 32);
 }
+
+GB_FN gb_u32 gb_hash_slot(gb_u64 key, gb_u32 mask) { return gb_hash_slot_of(gb_hash_fmix64(key), mask); }
 
 /* The canonical dense ids of DESIGN §4's compaction over the slots of a linear-probing table
  * (mask+1 slots, never emptied, at least one empty): the id of a key is the number of keys of
@@ -93,6 +95,90 @@ GB_FN gb_u32 gb_hash_cluster_id(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u
     /* rank - before is the first slot's rank, which counts the wrapping cluster's slots from
      * slot 0 on; spill of its keys there rank last instead. */
     return rank - before - spill + smaller;
+}
+
+/* The compaction streams over the table in chunks of GB_HASH_CHUNK slots (8 KiB of keys), one
+ * work-item a chunk: gb_hash_chunk_count counts the chunk's occupied slots, their exclusive scan
+ * gives each chunk's rank, and gb_hash_chunk_assign numbers the keys of every cluster that
+ * starts in the chunk (its first slot there), reading the cluster once, past the chunk's end if
+ * it runs on. The ids are gb_hash_cluster_id's. Clusters of up to GB_HASH_RUN keys are ranked
+ * from a private copy of their fmix64s; longer ones (adversarial keys) hash again per pair. */
+#define GB_HASH_CHUNK 1024u
+#define GB_HASH_RUN 32u
+
+/* Chunks of a table of cap slots. */
+GB_FN gb_u32 gb_hash_chunks(gb_u32 cap) { return (gb_u32)(((gb_u64)cap + GB_HASH_CHUNK - 1u) / GB_HASH_CHUNK); }
+
+/* Occupied slots of chunk t of a table of mask+1 slots. */
+GB_FN gb_u32 gb_hash_chunk_count(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u32 t)
+{
+    gb_u64 s = (gb_u64)t * GB_HASH_CHUNK, e = s + GB_HASH_CHUNK;
+    e = e < (gb_u64)mask + 1u ? e : (gb_u64)mask + 1u;
+    gb_u32 c = 0;
+    for (gb_u64 i = s; i < e; i++)
+        c += table[i] != GB_KEY_EMPTY ? 1u : 0u;
+    return c;
+}
+
+/* Ranks and writes the cluster whose first slot is a (the slot before it empty): slot_ids and
+ * dense_keys of each of its keys, base being the rank of slot a minus spill (its first id unless
+ * it wraps past the last slot); count as in gb_hash_cluster_id. Returns its length. The walk
+ * stops after mask + 1 slots. */
+GB_FN gb_u32 gb_hash_cluster_assign(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u32 a, gb_u32 base, gb_u32 count,
+                                    GB_GLOBAL gb_u32 *slot_ids, GB_GLOBAL gb_u64 *dense_keys)
+{
+    gb_u64 cap = (gb_u64)mask + 1u;
+    gb_u64 h[GB_HASH_RUN];
+    gb_u32 len = 0;
+    while (len < cap && table[(a + len) & mask] != GB_KEY_EMPTY) {
+        if (len < GB_HASH_RUN)
+            h[len] = gb_hash_fmix64(table[(a + len) & mask]);
+        len++;
+    }
+    int wraps = (gb_u64)a + len > cap;
+    for (gb_u32 j = 0; j < len; j++) {
+        gb_u32 sj = (a + j) & mask, smaller = 0;
+        gb_u64 key = table[sj];
+        gb_u64 hj = len <= GB_HASH_RUN ? h[j] : gb_hash_fmix64(key);
+        if (len <= GB_HASH_RUN)
+            for (gb_u32 i = 0; i < len; i++)
+                smaller += h[i] < hj ? 1u : 0u;
+        else
+            for (gb_u32 i = 0; i < len; i++)
+                smaller += gb_hash_fmix64(table[(a + i) & mask]) < hj ? 1u : 0u;
+        /* The wrapping cluster: its keys homed from slot 0 on come first of all, those homed
+         * in its top part last. */
+        gb_u32 id = !wraps ? base + smaller : gb_hash_slot_of(hj, mask) >= a ? count - len + smaller : smaller;
+        slot_ids[sj] = id;
+        dense_keys[id] = key;
+    }
+    return len;
+}
+
+/* Writes slot_ids[s] for the slots of chunk t: the id of its key (for the clusters starting in
+ * the chunk, every slot of theirs, also past the chunk), GB_ID_NONE for an empty slot; and
+ * dense_keys[id] = key. rank: the occupied slots before the chunk; count and spill as in
+ * gb_hash_cluster_id. A chunk's leading slots that continue a cluster from before it (or, in
+ * chunk 0, the wrapping cluster) are that cluster's starter's. The host's reference of the
+ * device's gb_hash_assign. */
+GB_FN void gb_hash_chunk_assign(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u32 t, gb_u32 rank, gb_u32 count,
+                                gb_u32 spill, GB_GLOBAL gb_u32 *slot_ids, GB_GLOBAL gb_u64 *dense_keys)
+{
+    gb_u64 cap = (gb_u64)mask + 1u, s = (gb_u64)t * GB_HASH_CHUNK, e = s + GB_HASH_CHUNK;
+    e = e < cap ? e : cap;
+    if (table[(gb_u32)(s + mask) & mask] != GB_KEY_EMPTY)
+        for (; s < e && table[s] != GB_KEY_EMPTY; s++)
+            rank++;
+    while (s < e) {
+        if (table[s] == GB_KEY_EMPTY) {
+            slot_ids[s] = GB_ID_NONE;
+            s++;
+            continue;
+        }
+        gb_u32 len = gb_hash_cluster_assign(table, mask, (gb_u32)s, rank - spill, count, slot_ids, dense_keys);
+        rank += len;
+        s += len;
+    }
 }
 
 #if GB_DEVICE

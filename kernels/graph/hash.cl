@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* Voxel and edge hash tables (DESIGN §4): insertion with 64-bit CAS, a compaction over the
  * table's slots into canonical dense ids (the keys in order of fmix64; common/hash.h,
- * gb_hash_cluster_id), and lookup. All kernels bounds-check get_global_id(0) against
- * p.n because the host pads global sizes to a multiple of the local size (PoCL has no
- * non-uniform work-groups). */
+ * gb_hash_cluster_id) in chunks of GB_HASH_CHUNK slots, and lookup. All kernels bounds-check
+ * get_global_id(0) against their item count (p.n, or the chunks of p.n slots) because the host
+ * pads global sizes to a multiple of the local size (PoCL has no non-uniform work-groups). */
 #include "common/hash.h"
 #include "common/layout.h"
 #include "common/pack.h"
@@ -54,14 +54,43 @@ __kernel void gb_edge_keys(const __global uint *src, const __global uint *dst, _
     keys[i] = (s == GB_ID_NONE || d == GB_ID_NONE) ? GB_KEY_EMPTY : gb_edge_key_pack(s, d);
 }
 
-/* Reads: table[0..p.n) (p.n the capacity). Writes: flags[s] = 1 when slot s holds a key, else 0
- * (the input of the exclusive scan that ranks the occupied slots). Streams 8 B in, 4 B out a slot. */
-__kernel void gb_hash_flag(const __global ulong *table, __global uint *flags, gb_graph_params p)
+/* Occupancy bits of the 64 slots from table + w (bit j: slot w + j holds a key). */
+ulong gb_hash_occupancy64(const __global ulong *table, uint w)
 {
-    uint s = get_global_id(0);
-    if (s >= p.n)
+    const ulong8 bit = (ulong8)(1, 2, 4, 8, 16, 32, 64, 128);
+    ulong m = 0;
+    for (uint c = 0; c < 8u; c++) {
+        ulong8 b = as_ulong8(vload8(0, table + w + 8u * c) != (ulong8)(GB_KEY_EMPTY)) & bit;
+        ulong4 q = b.lo | b.hi;
+        ulong2 r = q.lo | q.hi;
+        m |= (r.x | r.y) << (8u * c);
+    }
+    return m;
+}
+
+/* Reads: table (p.n = capacity, p.mask = p.n - 1). Writes: counts[t] = the occupied slots of
+ * chunk t (GB_HASH_CHUNK slots; gb_hash_chunk_count), for t < gb_hash_chunks(p.n): the input of
+ * the exclusive scan that ranks the chunks; and, when the chunks are full (p.n >=
+ * GB_HASH_CHUNK), occ[w] = the occupancy bits of slots 64w .. 64w + 63 (gb_hash_occupancy64),
+ * which gb_hash_assign reads instead of the keys. One work-item a chunk; streams 8 B a slot in
+ * and 1 bit out. */
+__kernel void gb_hash_count(const __global ulong *table, __global uint *counts, __global ulong *occ,
+                            gb_graph_params p)
+{
+    uint t = get_global_id(0);
+    if (t >= gb_hash_chunks(p.n))
         return;
-    flags[s] = table[s] != GB_KEY_EMPTY ? 1u : 0u;
+    if (p.n < GB_HASH_CHUNK) {
+        counts[t] = gb_hash_chunk_count(table, p.mask, t);
+        return;
+    }
+    uint c = 0, w0 = t * (GB_HASH_CHUNK / 64u);
+    for (uint w = 0; w < GB_HASH_CHUNK / 64u; w++) {
+        ulong m = gb_hash_occupancy64(table, 64u * (w0 + w));
+        occ[w0 + w] = m;
+        c += (uint)popcount(m);
+    }
+    counts[t] = c;
 }
 
 /* Reads: table (capacity p.mask + 1). Writes: spill[0] = gb_hash_wrap_spill(), the correction
@@ -73,29 +102,140 @@ __kernel void gb_hash_wrap(const __global ulong *table, __global uint *spill, gb
         spill[0] = gb_hash_wrap_spill(table, p.mask);
 }
 
-/* Reads: table[0..p.n) (p.n the capacity, p.mask = p.n - 1; at least one slot empty), rank (the
- * exclusive scan of gb_hash_flag's flags), spill[0] (gb_hash_wrap), p.num_segments = the
+/* fmix64 (common/hash.h) of 8 keys at once. */
+ulong8 gb_hash_fmix64x8(ulong8 k)
+{
+    GB_HASH_FMIX64_STEPS(k);
+    return k;
+}
+
+/* Writes GB_ID_NONE to the slot ids of the 64 slots from w that are from first on: the empty
+ * ones keep it, the occupied ones get their ids afterwards. */
+void gb_hash_clear_ids(__global uint *slot_ids, uint w, uint first)
+{
+    if (first <= w) {
+        for (uint c = 0; c < 4u; c++)
+            vstore16((uint16)(GB_ID_NONE), 0, slot_ids + w + 16u * c);
+    } else {
+        for (uint j = first - w; j < 64u; j++)
+            slot_ids[w + j] = GB_ID_NONE;
+    }
+}
+
+/* Trailing zeros of x, 64 for 0 (OpenCL C 1.2 has no ctz). */
+GB_FN uint gb_ctz64(ulong x) { return (uint)popcount((x & (0UL - x)) - 1UL); }
+
+/* Reads: table (p.n = capacity, p.mask = p.n - 1; at least one slot empty), rank[t] (the
+ * exclusive scan of gb_hash_count's counts), spill[0] (gb_hash_wrap), p.num_segments = the
  * number of distinct keys (the scan's total: the range of the ids, the segments of the CSRs by
  * id). Writes: slot_ids[s] = canonical dense id of the key in slot s (gb_hash_cluster_id: the
  * keys of smaller fmix64), GB_ID_NONE for an empty slot, and dense_keys[id] = that key.
  * DESIGN §4: ids come from a compaction (prefix sum) over the occupied slots; they depend on the
- * set of keys only, never on which thread won a slot. One work-item a slot: the table and ranks
- * stream, a cluster's walk stays in cache, and dense_keys[id] lands within a cluster's length
- * of rank[s] - spill. */
-__kernel void gb_hash_assign(const __global ulong *table, const __global uint *rank, const __global uint *spill,
-                             __global uint *slot_ids, __global ulong *dense_keys, gb_graph_params p)
+ * set of keys only, never on which thread won a slot. One work-item a chunk, computing what
+ * gb_hash_chunk_assign (the host's reference) computes, without a branch per slot or per
+ * cluster: the chunk goes by 64-slot words of occupancy bits, whose cluster starts (a key with
+ * an empty slot before it) are found by bit arithmetic; a cluster of up to 8 keys that lies
+ * inside the chunk is ranked in vector lanes (its 8 slots from its first, the lanes past its
+ * end ranked after it) and written with 8-lane stores. The lanes past the end write GB_ID_NONE
+ * to slots that are empty or that a later cluster of the same work-item overwrites, and keys to
+ * ids of those later clusters (the chunk's slot ids are all GB_ID_NONE before). Longer clusters, those that reach the chunk's last 8 slots or
+ * its last 8 ids, and the last chunk (the wrapping cluster) take gb_hash_chunk_assign's path. */
+__kernel void gb_hash_assign(const __global ulong *table, const __global ulong *occ_words, const __global uint *rank,
+                             const __global uint *spill, __global uint *slot_ids, __global ulong *dense_keys,
+                             gb_graph_params p)
 {
-    uint s = get_global_id(0);
-    if (s >= p.n)
+    uint t = get_global_id(0), chunks = gb_hash_chunks(p.n);
+    if (t >= chunks)
         return;
-    ulong key = table[s];
-    if (key == GB_KEY_EMPTY) {
-        slot_ids[s] = GB_ID_NONE;
+    uint r0 = rank[t], sp = spill[0], mask = p.mask;
+    if (t + 1u == chunks) {
+        gb_hash_chunk_assign(table, mask, t, r0, p.num_segments, sp, slot_ids, dense_keys);
         return;
     }
-    uint id = gb_hash_cluster_id(table, p.mask, s, rank[s], p.num_segments, spill[0]);
-    slot_ids[s] = id;
-    dense_keys[id] = key;
+    /* Not the last chunk: the table has at least two full chunks, a multiple of 64 slots. */
+    uint s0 = t * GB_HASH_CHUNK, e0 = s0 + GB_HASH_CHUNK;
+    /* Slots before the first cluster start continue a cluster of an earlier chunk: not ours. */
+    uint prev = table[(s0 - 1u) & mask] != GB_KEY_EMPTY ? 1u : 0u, lead = 0;
+    if (prev)
+        while (lead < GB_HASH_CHUNK && table[s0 + lead] != GB_KEY_EMPTY)
+            lead++;
+    if (lead == GB_HASH_CHUNK)
+        return;
+    /* The ids this chunk owns end at the rank of its last owned slot + 1: the next chunk's
+     * rank, plus the run of keys past e0 that continues its last cluster. */
+    uint ext = 0;
+    if (table[e0 - 1u] != GB_KEY_EMPTY)
+        while (ext < mask && table[(e0 + ext) & mask] != GB_KEY_EMPTY)
+            ext++;
+    uint id_end = rank[t + 1u] + ext - sp;
+    const ulong8 lane = (ulong8)(0, 1, 2, 3, 4, 5, 6, 7);
+    const uint8 lane32 = (uint8)(0, 1, 2, 3, 4, 5, 6, 7);
+    ulong occ = occ_words[s0 / 64u];
+    uint before = r0; /* occupied slots before the current word */
+    /* The chunk's own slots get GB_ID_NONE first (4 KiB, in cache when the clusters that
+     * follow write their keys' ids there). */
+    for (uint w = s0; w < e0; w += 64u)
+        gb_hash_clear_ids(slot_ids, w, s0 + lead);
+    for (uint w = s0; w < e0; w += 64u) {
+        ulong next = occ_words[(w + 64u) / 64u];
+        ulong starts = occ & ~((occ << 1) | (ulong)prev);
+        ulong single = starts & ~((occ >> 1) | (next << 63));
+        starts &= ~single;
+        while (starts != 0) {
+            uint b = gb_ctz64(starts);
+            starts &= starts - 1UL;
+            uint a = w + b;
+            uint len = gb_ctz64(~(occ >> b));
+            if (b + len == 64u)
+                len += gb_ctz64(~next);
+            uint base = before + popcount(occ & ((1UL << b) - 1UL)) - sp;
+            if (len <= 4u && a + 4u <= e0 && base + 4u <= id_end) {
+                ulong4 key = vload4(0, table + a);
+                long4 in = lane.lo < (ulong4)(len);
+                ulong4 h = select((ulong4)(~(ulong)0), gb_hash_fmix64x8((ulong8)(key, key)).lo, in);
+                long4 neg = ((ulong4)(h.s0) < h) + ((ulong4)(h.s1) < h) + ((ulong4)(h.s2) < h) + ((ulong4)(h.s3) < h);
+                uint4 id = (uint4)(base) + select(lane32.lo, convert_uint4(-neg), convert_int4(in));
+                vstore4(select((uint4)(GB_ID_NONE), id, convert_int4(in)), 0, slot_ids + a);
+                dense_keys[id.s0] = key.s0;
+                dense_keys[id.s1] = key.s1;
+                dense_keys[id.s2] = key.s2;
+                dense_keys[id.s3] = key.s3;
+                continue;
+            }
+            if (len > 8u || a + 8u > e0 || base + 8u > id_end) {
+                (void)gb_hash_cluster_assign(table, mask, a, base, p.num_segments, slot_ids, dense_keys);
+                continue;
+            }
+            ulong8 key = vload8(0, table + a);
+            long8 in = lane < (ulong8)(len);
+            ulong8 h = select((ulong8)(~(ulong)0), gb_hash_fmix64x8(key), in);
+            /* rank_j = the lanes of smaller fmix64 (the lanes past the end rank last). */
+            long8 neg = ((ulong8)(h.s0) < h) + ((ulong8)(h.s1) < h) + ((ulong8)(h.s2) < h) + ((ulong8)(h.s3) < h) +
+                        ((ulong8)(h.s4) < h) + ((ulong8)(h.s5) < h) + ((ulong8)(h.s6) < h) + ((ulong8)(h.s7) < h);
+            uint8 id = (uint8)(base) + select(lane32, convert_uint8(-neg), convert_int8(in));
+            vstore8(select((uint8)(GB_ID_NONE), id, convert_int8(in)), 0, slot_ids + a);
+            dense_keys[id.s0] = key.s0;
+            dense_keys[id.s1] = key.s1;
+            dense_keys[id.s2] = key.s2;
+            dense_keys[id.s3] = key.s3;
+            dense_keys[id.s4] = key.s4;
+            dense_keys[id.s5] = key.s5;
+            dense_keys[id.s6] = key.s6;
+            dense_keys[id.s7] = key.s7;
+        }
+        /* Keys alone in their cluster (47% of the clusters at load 0.5): their id is the rank.
+         * After the longer clusters, whose lanes past their end may have written there. */
+        while (single != 0) {
+            uint b = gb_ctz64(single);
+            single &= single - 1UL;
+            uint id = before + popcount(occ & ((1UL << b) - 1UL)) - sp;
+            slot_ids[w + b] = id;
+            dense_keys[id] = table[w + b];
+        }
+        before += popcount(occ);
+        prev = (uint)(occ >> 63);
+        occ = next;
+    }
 }
 
 /* Reads: rec_slot[0..p.n) (gb_hash_insert's slots), slot_ids (after gb_hash_assign). Writes:

@@ -2,7 +2,8 @@
 /* Voxel and edge hash tables on the device against the serial reference (tests/support/ref_graph.c).
  * Dense ids are canonical on both sides (the keys in order of fmix64, DESIGN §4: they depend on
  * the set of keys only), so ids, dense keys and counts must be equal exactly; that also makes
- * them bit-identical across runs, work-group sizes, capacities and orders of the keys. */
+ * them bit-identical across runs, work-group sizes, capacities and orders of the keys, and
+ * between the two compactions (in chunks and per slot). */
 #include "support/cl_fixture.h"
 
 #include <stdlib.h>
@@ -41,8 +42,8 @@ static void result_free(result *r)
 /* Runs insert, compact and lookup of keys[0..n) at a fixed capacity, or with unique set
  * gb_cl_hash_unique from that capacity (0: automatic) with its retries; the lookup must give the
  * same ids as the compaction. */
-static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity,
-                            int unique)
+static result run_device_mode(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity,
+                              int unique, int mode)
 {
     result r = {0};
     gb_cl_graph *g = NULL;
@@ -54,6 +55,8 @@ static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *ke
     assert_non_null(r.ids);
     assert_non_null(ids_lookup);
     assert_int_equal(gb_cl_graph_create(ctx, local, NULL, &g), GB_OK);
+    gb_cl_graph_set_compaction(g, mode);
+    assert_int_equal(gb_cl_graph_compaction(g), mode);
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 8u, NULL, &kb), GB_OK);
     assert_int_equal(gb_cl_buffer_write(ctx, kb, (size_t)n * 8u, keys), GB_OK);
     assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &slots), GB_OK);
@@ -84,6 +87,25 @@ static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *ke
     gb_cl_buffer_release(ctx, &kb);
     gb_cl_graph_destroy(g);
     gb_free(ids_lookup);
+    return r;
+}
+
+/* run_device_mode with both compactions (in chunks, the CPUs', and per slot, the GPUs'): the
+ * same status, count, capacity, ids and dense keys; returns the first. */
+static result run_device_as(gb_cl_context *ctx, size_t local, const uint64_t *keys, uint32_t n, uint32_t capacity,
+                            int unique)
+{
+    result r = run_device_mode(ctx, local, keys, n, capacity, unique, GB_CL_COMPACT_CHUNKS);
+    result q = run_device_mode(ctx, local, keys, n, capacity, unique, GB_CL_COMPACT_SLOTS);
+    assert_int_equal(q.st, r.st);
+    if (r.st == GB_OK) {
+        assert_int_equal(q.count, r.count);
+        assert_int_equal(q.capacity, r.capacity);
+        assert_memory_equal(q.ids, r.ids, (size_t)n * 4u);
+        if (r.count)
+            assert_memory_equal(q.dense, r.dense, (size_t)r.count * 8u);
+    }
+    result_free(&q);
     return r;
 }
 

@@ -177,6 +177,7 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
     fprintf(out, "device %u:%u: %s (%s, %s), %u CUs, %d host threads\n", ctx->info.platform_index,
             ctx->info.device_index, ctx->info.name, ctx->info.platform, gb_cl_device_type_name(ctx->info.type),
             ctx->info.compute_units, omp_get_max_threads());
+    fprintf(out, "compaction: %s\n", gb_cl_graph_compaction(g) == GB_CL_COMPACT_SLOTS ? "per slot" : "in chunks");
     fprintf(out, "start: context + graph program in %.2f s (%s)\n", build_s,
             gb_cl_graph_cached_programs(g) ? "from the gbgi binary cache" : "built; PoCL serves repeats from its own cache");
 
@@ -239,6 +240,11 @@ gb_status gb_bench_kernels_run(const gb_bench_kernels_opts *opts, FILE *out)
      * keys, read again while it is ranked, are in cache and not counted. items are the records
      * (n), as in the other rows, so that items/s compare with earlier builds. */
     rows[nrows] = (row){"compact", n, (20.0 + 2.0 / 8.0) * cap + 8.0 * distinct + 12.0 * gb_hash_chunks(cap), 0, 0};
+    /* The compaction per slot (GPUs, GBGI_HASH_COMPACT=slots): the flag pass reads the key (8 B)
+     * and writes a flag (4 B), the scan of the flags moves 12 B, the assign pass reads the key
+     * and its rank and writes the slot id (16 B): 40 B a slot, and 8 B a distinct key. */
+    if (gb_cl_graph_compaction(g) == GB_CL_COMPACT_SLOTS)
+        rows[nrows].bytes = 40.0 * cap + 8.0 * distinct;
     {
         TIME_BEST(rows[nrows].dev_s, first_run, (void)0,
                   TRY(gb_cl_hash_compact(g, &vh, d_slot, n, NULL, d_dense, &nv)));

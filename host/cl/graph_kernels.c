@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 #include "cl/graph_kernels.h"
 
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -21,6 +22,7 @@ static const char *const program_names[P_COUNT] = {"graph/graph.cl"};
 
 enum {
     K_HASH_CLEAR, K_HASH_INSERT, K_EDGE_KEYS, K_HASH_COUNT, K_HASH_WRAP, K_HASH_ASSIGN, K_HASH_IDS, K_HASH_LOOKUP,
+    K_HASH_FLAG, K_HASH_ASSIGN_SLOTS,
     K_SCAN_REDUCE, K_SCAN_TILE, K_CSR_PARTITION, K_CSR_BUCKET, K_CSR_PERMUTE, K_SEGSUM,
     K_TRANSFER, K_COUNT
 };
@@ -31,7 +33,8 @@ static const struct {
     {P_HASH, "gb_hash_clear"},   {P_HASH, "gb_hash_insert"},   {P_HASH, "gb_edge_keys"},
     {P_HASH, "gb_hash_count"},   {P_HASH, "gb_hash_wrap"},     {P_HASH, "gb_hash_assign"},
     {P_HASH, "gb_hash_ids"},
-    {P_HASH, "gb_hash_lookup"},  {P_SCAN, "gb_scan_reduce"},   {P_SCAN, "gb_scan_tile"},
+    {P_HASH, "gb_hash_lookup"},  {P_HASH, "gb_hash_flag"},     {P_HASH, "gb_hash_assign_slots"},
+    {P_SCAN, "gb_scan_reduce"},  {P_SCAN, "gb_scan_tile"},
     {P_CSR, "gb_csr_partition"}, {P_CSR, "gb_csr_bucket"},
     {P_CSR, "gb_csr_permute"},   {P_SEGSUM, "gb_segmented_sum"}, {P_TRANSFER, "gb_transfer_sweep"},
 };
@@ -47,6 +50,7 @@ struct gb_cl_graph {
     cl_mem zero;   /* one uint 0: the tile offsets of a single-tile scan */
     cl_mem total;  /* one uint: a scan's total */
     cl_mem spill;  /* one uint: the hash compaction's wrap correction (gb_hash_wrap) */
+    int per_slot;  /* the compaction: 1 per slot (GPUs), 0 in chunks (gb_cl_graph_set_compaction) */
     /* Temporaries kept between calls (fresh buffers cost page faults on PoCL, where device
      * memory is host memory); gb_cl_graph_release_scratch() gives them back. */
     cl_mem scratch[S_COUNT];
@@ -102,6 +106,7 @@ static gb_status graph_create(gb_cl_context *ctx, size_t local_size, const char 
         return gb_errorf(GB_NOMEM, "out of host memory creating the graph kernels");
     g->ctx = ctx;
     g->local = local_size;
+    gb_cl_graph_set_compaction(g, GB_CL_COMPACT_AUTO);
     double t0 = now_s();
     for (int i = 0; i < P_COUNT; i++) {
         int hit = 0;
@@ -186,6 +191,21 @@ void gb_cl_graph_destroy(gb_cl_graph *g)
     gb_free(g);
 }
 
+void gb_cl_graph_set_compaction(gb_cl_graph *g, int mode)
+{
+    const char *e = getenv("GBGI_HASH_COMPACT");
+    if (mode == GB_CL_COMPACT_AUTO && e && strcmp(e, "slots") == 0)
+        mode = GB_CL_COMPACT_SLOTS;
+    else if (mode == GB_CL_COMPACT_AUTO && e && strcmp(e, "chunks") == 0)
+        mode = GB_CL_COMPACT_CHUNKS;
+    if (mode == GB_CL_COMPACT_AUTO)
+        mode = (g->ctx->info.type & (CL_DEVICE_TYPE_GPU | CL_DEVICE_TYPE_ACCELERATOR)) ? GB_CL_COMPACT_SLOTS
+                                                                                      : GB_CL_COMPACT_CHUNKS;
+    g->per_slot = mode == GB_CL_COMPACT_SLOTS;
+}
+
+int gb_cl_graph_compaction(const gb_cl_graph *g) { return g->per_slot ? GB_CL_COMPACT_SLOTS : GB_CL_COMPACT_CHUNKS; }
+
 double gb_cl_graph_build_seconds(const gb_cl_graph *g) { return g->build_seconds; }
 int gb_cl_graph_cached_programs(const gb_cl_graph *g) { return g->cached; }
 
@@ -196,10 +216,11 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
         gb_cl_hash_cleanup(g, h);
         return gb_errorf(GB_USAGE, "hash table capacity %u is not a power of two in 1..2^31", capacity);
     }
-    if (!h->table || h->allocated < capacity) {
+    if (!h->table || h->allocated < capacity || (g->per_slot && !h->rank_slots)) {
         gb_cl_hash_cleanup(g, h);
         if ((st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)capacity * 8u, NULL, &h->table)) != GB_OK ||
-            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, (size_t)gb_hash_chunks(capacity) * 4u, NULL,
+            (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE,
+                                      (size_t)(g->per_slot ? capacity : gb_hash_chunks(capacity)) * 4u, NULL,
                                       &h->rank)) != GB_OK ||
             (st = gb_cl_buffer_create(g->ctx, CL_MEM_READ_WRITE, ((size_t)capacity + 63u) / 64u * 8u, NULL,
                                       &h->occ)) != GB_OK ||
@@ -208,6 +229,7 @@ gb_status gb_cl_hash_init(gb_cl_graph *g, uint32_t capacity, gb_cl_hash *h)
             return st;
         }
         h->allocated = capacity;
+        h->rank_slots = g->per_slot;
     }
     h->capacity = capacity;
     if ((st = gb_cl_hash_clear(g, h)) != GB_OK)
@@ -273,16 +295,23 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uin
     *count = 0;
     if (n == 0)
         return GB_OK;
-    /* The chunks' occupied slots, ranked in place by the scan (h->rank serves as both). Both
-     * chunk kernels are a serial loop per work-item: work-groups of one, like the CSR's. */
+    /* The chunks' occupied slots (or, per slot, the occupancy flags), ranked in place by the scan
+     * (h->rank serves as both). The chunk kernels are a serial loop per work-item: work-groups
+     * of one, like the CSR's. */
     uint32_t chunks = gb_hash_chunks(h->capacity);
-    cl_kernel k = g->kernels[K_HASH_COUNT];
+    if (g->per_slot && !h->rank_slots)
+        return gb_errorf(GB_USAGE, "hash compact: the table was made for the compaction in chunks");
+    cl_kernel k = g->kernels[g->per_slot ? K_HASH_FLAG : K_HASH_COUNT];
     ARG(k, 0, h->table);
     ARG(k, 1, h->rank);
-    ARG(k, 2, h->occ);
-    ARG(k, 3, p);
-    if ((st = gb_cl_launch(g->ctx, k, chunks, 1)) != GB_OK ||
-        (st = gb_cl_scan(g, h->rank, h->rank, chunks, &total)) != GB_OK)
+    if (g->per_slot) {
+        ARG(k, 2, p);
+    } else {
+        ARG(k, 2, h->occ);
+        ARG(k, 3, p);
+    }
+    if ((st = g->per_slot ? launch(g, k, h->capacity) : gb_cl_launch(g->ctx, k, chunks, 1)) != GB_OK ||
+        (st = gb_cl_scan(g, h->rank, h->rank, g->per_slot ? h->capacity : chunks, &total)) != GB_OK)
         goto fail;
     /* No empty slot: no cluster has a first slot, and the insert may have been lucky to fit the
      * last key; the same status as a key that found no room, so the caller retries larger. */
@@ -297,15 +326,27 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uin
     if ((st = gb_cl_launch(g->ctx, k, 1, 1)) != GB_OK)
         goto fail;
     p.num_segments = total;
-    k = g->kernels[K_HASH_ASSIGN];
-    ARG(k, 0, h->table);
-    ARG(k, 1, h->occ);
-    ARG(k, 2, h->rank);
-    ARG(k, 3, g->spill);
-    ARG(k, 4, h->slot_ids);
-    ARG(k, 5, dense_keys);
-    ARG(k, 6, p);
-    if ((st = gb_cl_launch(g->ctx, k, chunks, 1)) != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
+    if (g->per_slot) {
+        k = g->kernels[K_HASH_ASSIGN_SLOTS];
+        ARG(k, 0, h->table);
+        ARG(k, 1, h->rank);
+        ARG(k, 2, g->spill);
+        ARG(k, 3, h->slot_ids);
+        ARG(k, 4, dense_keys);
+        ARG(k, 5, p);
+        st = launch(g, k, h->capacity);
+    } else {
+        k = g->kernels[K_HASH_ASSIGN];
+        ARG(k, 0, h->table);
+        ARG(k, 1, h->occ);
+        ARG(k, 2, h->rank);
+        ARG(k, 3, g->spill);
+        ARG(k, 4, h->slot_ids);
+        ARG(k, 5, dense_keys);
+        ARG(k, 6, p);
+        st = gb_cl_launch(g->ctx, k, chunks, 1);
+    }
+    if (st != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
         goto fail;
     *count = total;
 fail:

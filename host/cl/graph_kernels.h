@@ -31,6 +31,16 @@ gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_progra
  * build's buffers), e.g. before a retry with less memory (DESIGN §7). */
 void gb_cl_graph_release_scratch(gb_cl_graph *g);
 
+/* Which hash compaction gb_cl_hash_compact runs (the same ids either way): in chunks of
+ * GB_HASH_CHUNK slots, one serial work-item a chunk (CPUs: few threads, long vectors), or one
+ * work-item a slot (GPUs: many threads, coalesced loads). AUTO (what gb_cl_graph_create sets):
+ * the variable GBGI_HASH_COMPACT=chunks|slots if set, else slots on a GPU or accelerator and
+ * chunks otherwise. Set it before gb_cl_hash_init: the table's rank buffer is sized for it. */
+enum { GB_CL_COMPACT_AUTO, GB_CL_COMPACT_CHUNKS, GB_CL_COMPACT_SLOTS };
+void gb_cl_graph_set_compaction(gb_cl_graph *g, int mode);
+/* The compaction set: GB_CL_COMPACT_CHUNKS or GB_CL_COMPACT_SLOTS. */
+int gb_cl_graph_compaction(const gb_cl_graph *g);
+
 /* Seconds spent in gb_cl_graph_create's build, and how many of its programs (one) came from
  * the program cache. */
 double gb_cl_graph_build_seconds(const gb_cl_graph *g);
@@ -38,7 +48,7 @@ int gb_cl_graph_cached_programs(const gb_cl_graph *g);
 
 /* An open-addressing table of 64-bit keys on the device (DESIGN §4): table[capacity] keys,
  * rank[gb_hash_chunks(capacity)] (the compaction's counts of occupied slots per chunk, then their
- * exclusive scan), occ[capacity / 64] (its occupancy bits, 64 slots a word), slot_ids[capacity]
+ * exclusive scan; rank[capacity], flags then their scan, for the compaction per slot), occ[capacity / 64] (its occupancy bits, 64 slots a word), slot_ids[capacity]
  * (dense id of each slot, GB_ID_NONE for an empty one, after gb_cl_hash_compact). The
  * caller owns the struct, zeroed before first use; gb_cl_hash_init() allocates the buffers (or
  * keeps those of an earlier use when they are large enough: a table reused round after round
@@ -47,6 +57,7 @@ typedef struct gb_cl_hash {
     cl_mem table, rank, occ, slot_ids;
     uint32_t capacity;  /* power of two */
     uint32_t allocated; /* slots the buffers hold (>= capacity) */
+    int rank_slots;     /* rank holds a word per slot (the compaction per slot), not per chunk */
 } gb_cl_hash;
 
 /* capacity must be a power of two from 1 to 2^31 (GB_USAGE otherwise). */

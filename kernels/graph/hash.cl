@@ -93,6 +93,19 @@ __kernel void gb_hash_count(const __global ulong *table, __global uint *counts, 
     counts[t] = c;
 }
 
+/* The compaction for GPUs (gb_cl_graph_set_compaction), one work-item a slot, in place of the
+ * chunks' serial loops that a GPU would run on too few threads with uncoalesced loads: flags,
+ * then a scan of all the slots' flags, then gb_hash_assign_slots. The same ids.
+ * Reads: table[0..p.n) (p.n the capacity). Writes: flags[s] = 1 when slot s holds a key, else 0
+ * (the input of the exclusive scan that ranks the occupied slots). Streams 8 B in, 4 B out a slot. */
+__kernel void gb_hash_flag(const __global ulong *table, __global uint *flags, gb_graph_params p)
+{
+    uint s = get_global_id(0);
+    if (s >= p.n)
+        return;
+    flags[s] = table[s] != GB_KEY_EMPTY ? 1u : 0u;
+}
+
 /* Reads: table (capacity p.mask + 1). Writes: spill[0] = gb_hash_wrap_spill(), the correction
  * of the ranks for the cluster that wraps past the last slot. One work-item: a serial walk of
  * that one cluster. */
@@ -236,6 +249,27 @@ __kernel void gb_hash_assign(const __global ulong *table, const __global ulong *
         prev = (uint)(occ >> 63);
         occ = next;
     }
+}
+
+/* Reads: table[0..p.n) (p.n the capacity, p.mask = p.n - 1; at least one slot empty), rank (the
+ * exclusive scan of gb_hash_flag's flags), spill[0] (gb_hash_wrap), p.num_segments = the
+ * number of distinct keys. Writes what gb_hash_assign writes, one work-item a slot: its key's id
+ * from a walk of its cluster (gb_hash_cluster_id), which hashes each of the cluster's keys. */
+__kernel void gb_hash_assign_slots(const __global ulong *table, const __global uint *rank,
+                                   const __global uint *spill, __global uint *slot_ids, __global ulong *dense_keys,
+                                   gb_graph_params p)
+{
+    uint s = get_global_id(0);
+    if (s >= p.n)
+        return;
+    ulong key = table[s];
+    if (key == GB_KEY_EMPTY) {
+        slot_ids[s] = GB_ID_NONE;
+        return;
+    }
+    uint id = gb_hash_cluster_id(table, p.mask, s, rank[s], p.num_segments, spill[0]);
+    slot_ids[s] = id;
+    dense_keys[id] = key;
 }
 
 /* Reads: rec_slot[0..p.n) (gb_hash_insert's slots), slot_ids (after gb_hash_assign). Writes:

@@ -552,7 +552,8 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
  * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential):
  * continuations times L averaged over the records of its 3×3×3 neighbourhood that see the light
  * alike, each neighbour's turned into v's normal frame (x: the voxel index; its own alone with
- * GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found, and g[GV·v + 21] = 1 for a mostly
+ * GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found through refraction
+ * (where GB_GBGI_CHAIN_MIN records found some), and g[GV·v + 21] = 1 for a mostly
  * diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
@@ -578,7 +579,10 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         gb_vec3 nv = ld3(gr->vox_n, v);
         int split = gb_bsdf_mostly_diffuse(&fb);
         float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0}, em_acc[12] = {0};
-        uint32_t lit = 0;
+        uint32_t lit = 0, chains = 0;
+        for (uint32_t q = a; q < z; q++)
+            chains += (rec->mat[gr->vox_recs[q]] & GB_REC_CHAIN_EMIT) != 0;
+        uint32_t own_chain = chains >= GB_GBGI_CHAIN_MIN ? GB_REC_CHAIN_EMIT : 0u;
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
             gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
@@ -586,7 +590,9 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
                 ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
-            if (!(rec->mat[i] & GB_REC_CHAIN_EMIT)) { /* no refraction: averaged as bounce light */
+            /* No refraction, or too few records found light through one (GB_GBGI_CHAIN_MIN):
+             * averaged as bounce light. */
+            if (!(rec->mat[i] & own_chain)) {
                 ind = gb_vec3_add(ind, em);
                 em = gb_v3s(0.0f);
             }

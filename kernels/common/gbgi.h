@@ -485,6 +485,14 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 #define GB_OCT_NEAR 32u
 #define GB_OCT_CHAIN 64u
 
+/* Light found through a refracting chain stays a voxel's own (sharp, a caustic) only where at
+ * least GB_GBGI_CHAIN_MIN of its records found some; a voxel where a single record did (a rare
+ * path through glass onto a wall: its own estimate is that one sample, a voxel-sized firefly)
+ * averages it over the 3×3×3 neighbourhood with the bounce light. glass 256²/32 spp over four
+ * seeds: relMSE 2.35e-3 (always its own) → 2.05e-3, bias² 1.31e-4 → 1.26e-4; a minimum of 3:
+ * 2.05e-3 and 1.44e-4, 4: 2.04e-3 and 1.71e-4, 8: 2.21e-3 and 4.2e-4 (the caustic blurs). */
+#define GB_GBGI_CHAIN_MIN 2u
+
 /* Whether a voxel is refined, from its octant counts: records, lit ones (gb_gbgi_record_lit),
  * directly lit ones (GB_OCT_DIRECT) and those whose continuation hit a surface nearby
  * (GB_OCT_NEAR, gb_gbgi_record_near); any of the three tests splits it. The arrays are left as

@@ -410,7 +410,8 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
  * emission they found directly or through reflections only, in world directions, with
  * gi[3v].w the voxel's record count, gi[3v + 1].w its split flag and gi[3v + 2].w the number of
  * its lit records (gb_gbgi_record_lit: bit 3 of oct, gb_gbgi_keys); gc[v] the same at each
- * record's own cosine; ge[3v + c] the emission found through refraction (GB_OCT_CHAIN), in world
+ * record's own cosine; ge[3v + c] the emission found through refraction (GB_OCT_CHAIN) where
+ * at least GB_GBGI_CHAIN_MIN records found some (else it joins gi and gc), in world
  * directions (xyz) and at the own cosine (w). A mostly
  * diffuse voxel (gb_bsdf_mostly_diffuse of its representative BSDF) weights each sample by
  * the diffuse coupling g(n_v·ω) (g(cos) at the record's own normal for the own-cosine sums) and
@@ -441,7 +442,10 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
     gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
     gb_vec3 er = gb_v3s(0.0f), eg = gb_v3s(0.0f), eb = gb_v3s(0.0f), eown = gb_v3s(0.0f);
-    uint lit = 0;
+    uint lit = 0, chains = 0;
+    for (uint q = a; q < z; q++)
+        chains += (oct[vox_recs[q]] & GB_OCT_CHAIN) != 0u;
+    uint own_chain = chains >= GB_GBGI_CHAIN_MIN ? GB_OCT_CHAIN : 0u;
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
@@ -454,8 +458,8 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
          * MIS-weighted against the light samples) or through a chain of reflections only (a
          * lamp seen in a mirror) is as smooth as the bounce light and is averaged over the
          * neighbourhood with it; light found through a chain that refracted (a caustic under
-         * glass) stays the voxel's own (ge). */
-        if (!(oct[vox_recs[q]] & GB_OCT_CHAIN)) {
+         * glass) stays the voxel's own (ge), where GB_GBGI_CHAIN_MIN records found some. */
+        if (!(oct[vox_recs[q]] & own_chain)) {
             ind = gb_vec3_add(ind, em);
             em = gb_v3s(0.0f);
         }

@@ -198,6 +198,8 @@ void gb_cl_graph_set_compaction(gb_cl_graph *g, int mode)
         mode = GB_CL_COMPACT_SLOTS;
     else if (mode == GB_CL_COMPACT_AUTO && e && strcmp(e, "chunks") == 0)
         mode = GB_CL_COMPACT_CHUNKS;
+    else if (mode == GB_CL_COMPACT_AUTO && e && *e)
+        gb_warnf("GBGI_HASH_COMPACT=%s is neither chunks nor slots: ignored", e);
     if (mode == GB_CL_COMPACT_AUTO)
         mode = (g->ctx->info.type & (CL_DEVICE_TYPE_GPU | CL_DEVICE_TYPE_ACCELERATOR)) ? GB_CL_COMPACT_SLOTS
                                                                                       : GB_CL_COMPACT_CHUNKS;

@@ -328,26 +328,15 @@ gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uin
     if ((st = gb_cl_launch(g->ctx, k, 1, 1)) != GB_OK)
         goto fail;
     p.num_segments = total;
-    if (g->per_slot) {
-        k = g->kernels[K_HASH_ASSIGN_SLOTS];
-        ARG(k, 0, h->table);
-        ARG(k, 1, h->rank);
-        ARG(k, 2, g->spill);
-        ARG(k, 3, h->slot_ids);
-        ARG(k, 4, dense_keys);
-        ARG(k, 5, p);
-        st = launch(g, k, h->capacity);
-    } else {
-        k = g->kernels[K_HASH_ASSIGN];
-        ARG(k, 0, h->table);
-        ARG(k, 1, h->occ);
-        ARG(k, 2, h->rank);
-        ARG(k, 3, g->spill);
-        ARG(k, 4, h->slot_ids);
-        ARG(k, 5, dense_keys);
-        ARG(k, 6, p);
-        st = gb_cl_launch(g->ctx, k, chunks, 1);
-    }
+    /* Per slot: table, rank, spill, slot ids, dense keys; in chunks the occupancy words too. */
+    const cl_mem bufs[] = {h->table, h->occ, h->rank, g->spill, h->slot_ids, dense_keys};
+    const cl_mem *b = g->per_slot ? (const cl_mem[]){bufs[0], bufs[2], bufs[3], bufs[4], bufs[5]} : bufs;
+    cl_uint nb = g->per_slot ? 5u : 6u;
+    k = g->kernels[g->per_slot ? K_HASH_ASSIGN_SLOTS : K_HASH_ASSIGN];
+    for (cl_uint i = 0; i < nb; i++)
+        GB_CL_TRY(clSetKernelArg(k, i, sizeof(cl_mem), &b[i]), st, fail);
+    ARG(k, nb, p);
+    st = g->per_slot ? launch(g, k, h->capacity) : gb_cl_launch(g->ctx, k, chunks, 1);
     if (st != GB_OK || (ids && (st = gb_cl_hash_ids(g, h, rec_slot, n, ids)) != GB_OK))
         goto fail;
     *count = total;

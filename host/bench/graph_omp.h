@@ -15,8 +15,8 @@ int gb_omp_hash_insert(uint64_t *table, uint32_t mask, const uint64_t *keys, uin
 void gb_omp_hash_lookup(const uint64_t *table, uint32_t mask, const uint32_t *slot_ids, const uint64_t *keys,
                         uint32_t n, uint32_t *ids);
 /* The compaction over the mask+1 slots (gb_cl_hash_compact, the same chunks): rank is scratch
- * of gb_hash_chunks(mask+1) (the chunks' counts, then their scan); writes slot_ids[mask+1] and dense_keys; returns the distinct keys, mask+1
- * (and nothing written) when no slot is empty. */
+ * of gb_hash_chunks(mask+1) (the chunks' counts, then their scan); writes slot_ids[mask+1] and
+ * dense_keys; returns the distinct keys, mask+1 (and nothing written) when no slot is empty. */
 uint32_t gb_omp_hash_compact(const uint64_t *table, uint32_t mask, uint32_t *rank, uint32_t *slot_ids,
                              uint64_t *dense_keys);
 /* ids[i] = slot_ids[rec_slot[i]], 0xffffffff for none (gb_cl_hash_ids). */

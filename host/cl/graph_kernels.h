@@ -47,9 +47,10 @@ double gb_cl_graph_build_seconds(const gb_cl_graph *g);
 int gb_cl_graph_cached_programs(const gb_cl_graph *g);
 
 /* An open-addressing table of 64-bit keys on the device (DESIGN §4): table[capacity] keys,
- * rank[gb_hash_chunks(capacity)] (the compaction's counts of occupied slots per chunk, then their
- * exclusive scan; rank[capacity], flags then their scan, for the compaction per slot), occ[capacity / 64] (its occupancy bits, 64 slots a word), slot_ids[capacity]
- * (dense id of each slot, GB_ID_NONE for an empty one, after gb_cl_hash_compact). The
+ * rank[gb_hash_chunks(capacity)] (the compaction's counts of occupied slots per chunk, then
+ * their exclusive scan; rank[capacity], flags then their scan, for the compaction per slot),
+ * occ[capacity / 64] (the occupancy bits, 64 slots a word), slot_ids[capacity] (dense id of each
+ * slot, GB_ID_NONE for an empty one, after gb_cl_hash_compact). The
  * caller owns the struct, zeroed before first use; gb_cl_hash_init() allocates the buffers (or
  * keeps those of an earlier use when they are large enough: a table reused round after round
  * costs no new pages) and clears the table, gb_cl_hash_cleanup() releases them. */
@@ -90,7 +91,7 @@ gb_status gb_cl_hash_insert(gb_cl_graph *g, gb_cl_hash *h, cl_mem keys, uint32_t
  * occupied slots) in chunks of GB_HASH_CHUNK slots: a pass that counts each chunk's occupied
  * slots, a work-efficient scan of the counts (gb_cl_scan), an assign pass that ranks the keys
  * of each cluster of occupied slots starting in the chunk (gb_hash_chunk_assign in
- * common/hash.h), then one gather per record for ids. */
+ * common/hash.h), then one gather per record for ids; or per slot (gb_cl_graph_set_compaction). */
 gb_status gb_cl_hash_compact(gb_cl_graph *g, gb_cl_hash *h, cl_mem rec_slot, uint32_t n, cl_mem ids,
                              cl_mem dense_keys, uint32_t *count);
 

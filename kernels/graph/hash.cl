@@ -138,21 +138,24 @@ void gb_hash_clear_ids(__global uint *slot_ids, uint w, uint first)
 /* Trailing zeros of x, 64 for 0 (OpenCL C 1.2 has no ctz). */
 GB_FN uint gb_ctz64(ulong x) { return (uint)popcount((x & (0UL - x)) - 1UL); }
 
-/* Reads: table (p.n = capacity, p.mask = p.n - 1; at least one slot empty), rank[t] (the
- * exclusive scan of gb_hash_count's counts), spill[0] (gb_hash_wrap), p.num_segments = the
- * number of distinct keys (the scan's total: the range of the ids, the segments of the CSRs by
- * id). Writes: slot_ids[s] = canonical dense id of the key in slot s (gb_hash_cluster_id: the
- * keys of smaller fmix64), GB_ID_NONE for an empty slot, and dense_keys[id] = that key.
- * DESIGN §4: ids come from a compaction (prefix sum) over the occupied slots; they depend on the
- * set of keys only, never on which thread won a slot. One work-item a chunk, computing what
- * gb_hash_chunk_assign (the host's reference) computes, without a branch per slot or per
- * cluster: the chunk goes by 64-slot words of occupancy bits, whose cluster starts (a key with
- * an empty slot before it) are found by bit arithmetic; a cluster of up to 8 keys that lies
- * inside the chunk is ranked in vector lanes (its 8 slots from its first, the lanes past its
- * end ranked after it) and written with 8-lane stores. The lanes past the end write GB_ID_NONE
- * to slots that are empty or that a later cluster of the same work-item overwrites, and keys to
- * ids of those later clusters (the chunk's slot ids are all GB_ID_NONE before). Longer clusters, those that reach the chunk's last 8 slots or
- * its last 8 ids, and the last chunk (the wrapping cluster) take gb_hash_chunk_assign's path. */
+/* Reads: table (p.n = capacity, p.mask = p.n - 1; at least one slot empty), occ_words (its
+ * occupancy bits, gb_hash_count), rank[t] (the exclusive scan of gb_hash_count's counts),
+ * spill[0] (gb_hash_wrap), p.num_segments = the number of distinct keys (the scan's total: the
+ * range of the ids, the segments of the CSRs by id). Writes: slot_ids[s] = canonical dense id of
+ * the key in slot s (gb_hash_cluster_id: the keys of smaller fmix64), GB_ID_NONE for an empty
+ * slot, and dense_keys[id] = that key. DESIGN §4: ids come from a compaction (prefix sum) over
+ * the occupied slots; they depend on the set of keys only, never on which thread won a slot.
+ * One work-item a chunk, computing what gb_hash_chunk_assign (the host's reference) computes,
+ * without a branch per slot or per cluster: the chunk goes by 64-slot words of occupancy bits,
+ * whose cluster starts (a key with an empty slot before it) are found by bit arithmetic; a key
+ * alone in its cluster gets its rank; a cluster of 2-4 or 5-8 keys that lies inside the chunk
+ * is ranked in 4 or 8 vector lanes (its slots from its first, the lanes past its end ranked
+ * after it) and its slot ids written with one vector store. The lanes past the end write
+ * GB_ID_NONE to slots that are empty or that a later cluster of the same work-item overwrites
+ * (the keys alone in their cluster come last in each word), and keys to ids of those later
+ * clusters; the chunk's slot ids are all GB_ID_NONE before. Longer clusters, those that reach the
+ * chunk's last 8 slots or its last 8 ids, and the last chunk (the wrapping cluster) take
+ * gb_hash_cluster_assign, the reference's own routine. */
 __kernel void gb_hash_assign(const __global ulong *table, const __global ulong *occ_words, const __global uint *rank,
                              const __global uint *spill, __global uint *slot_ids, __global ulong *dense_keys,
                              gb_graph_params p)

@@ -580,9 +580,6 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         int split = gb_bsdf_mostly_diffuse(&fb);
         float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0}, em_acc[12] = {0};
         uint32_t lit = 0, chains = 0;
-        for (uint32_t q = a; q < z; q++)
-            chains += (rec->mat[gr->vox_recs[q]] & GB_REC_CHAIN_EMIT) != 0;
-        uint32_t own_chain = chains >= GB_GBGI_CHAIN_MIN ? GB_REC_CHAIN_EMIT : 0u;
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
             gb_vec3 wl = gb_oct_decode(rec->wl_oct[i]), wb = gb_oct_decode(rec->wb_oct[i]);
@@ -590,9 +587,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             lit += (uint32_t)gb_gbgi_record_lit(rec->ll, rec->mat, i, rec->count);
             if (gr->rec_node[i] != GB_ID_NONE)
                 ind = gb_vec3_scale(gb_vec3_mul(ld3(rec->tb, i), ld3(gr->l, gr->rec_node[i])), rec->inv_qb[i]);
-            /* No refraction, or too few records found light through one (GB_GBGI_CHAIN_MIN):
-             * averaged as bounce light. */
-            if (!(rec->mat[i] & own_chain)) {
+            chains += (rec->mat[i] & GB_REC_CHAIN_EMIT) != 0;
+            if (!(rec->mat[i] & GB_REC_CHAIN_EMIT)) { /* no refraction: averaged as bounce light */
                 ind = gb_vec3_add(ind, em);
                 em = gb_v3s(0.0f);
             }
@@ -621,6 +617,16 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 em_acc[4 * c + 3] += eoc[c];
             }
         }
+        /* Light found through refraction by fewer than GB_GBGI_CHAIN_MIN records: averaged
+         * with the bounce light after all. */
+        if (chains < GB_GBGI_CHAIN_MIN)
+            for (int c = 0; c < 3; c++) {
+                for (int k = 0; k < 3; k++)
+                    ind_acc[3 * c + k] += em_acc[4 * c + k];
+                own_acc[c] += em_acc[4 * c + 3];
+                for (int k = 0; k < 4; k++)
+                    em_acc[4 * c + k] = 0.0f;
+            }
         float inv_n = 1.0f / (float)(z - a);
         for (int k = 0; k < 9; k++) {
             g[GV * (size_t)v + k] = acc[k] * inv_n;

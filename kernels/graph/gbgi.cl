@@ -443,13 +443,12 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
     gb_vec3 er = gb_v3s(0.0f), eg = gb_v3s(0.0f), eb = gb_v3s(0.0f), eown = gb_v3s(0.0f);
     uint lit = 0, chains = 0;
-    for (uint q = a; q < z; q++)
-        chains += (oct[vox_recs[q]] & GB_OCT_CHAIN) != 0u;
-    uint own_chain = chains >= GB_GBGI_CHAIN_MIN ? GB_OCT_CHAIN : 0u;
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
-        lit += (oct[vox_recs[q]] & GB_OCT_LIT) != 0u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
+        uint o = oct[vox_recs[q]];
+        lit += (o & GB_OCT_LIT) != 0u; /* gb_gbgi_record_lit, from gb_gbgi_keys */
+        chains += (o & GB_OCT_CHAIN) != 0u;
         gb_vec3 em = gb_vec3_scale(ld_eb(p_ebtb, q, p.eb_scale), p_iqb[q]), ind = gb_v3s(0.0f);
         uint node = p_node[q];
         if (node != GB_ID_NONE)
@@ -458,8 +457,9 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
          * MIS-weighted against the light samples) or through a chain of reflections only (a
          * lamp seen in a mirror) is as smooth as the bounce light and is averaged over the
          * neighbourhood with it; light found through a chain that refracted (a caustic under
-         * glass) stays the voxel's own (ge), where GB_GBGI_CHAIN_MIN records found some. */
-        if (!(oct[vox_recs[q]] & own_chain)) {
+         * glass) stays the voxel's own (ge), where GB_GBGI_CHAIN_MIN records found some
+         * (below). */
+        if (!(o & GB_OCT_CHAIN)) {
             ind = gb_vec3_add(ind, em);
             em = gb_v3s(0.0f);
         }
@@ -485,6 +485,15 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         ir = gb_vec3_add(ir, gb_vec3_scale(wb, ind.x));
         ig = gb_vec3_add(ig, gb_vec3_scale(wb, ind.y));
         ib = gb_vec3_add(ib, gb_vec3_scale(wb, ind.z));
+    }
+    /* Light found through refraction by fewer than GB_GBGI_CHAIN_MIN records: averaged with
+     * the bounce light after all. */
+    if (chains < GB_GBGI_CHAIN_MIN) {
+        ir = gb_vec3_add(ir, er);
+        ig = gb_vec3_add(ig, eg);
+        ib = gb_vec3_add(ib, eb);
+        own = gb_vec3_add(own, eown);
+        er = eg = eb = eown = gb_v3s(0.0f);
     }
     float inv_n = 1.0f / (float)(z - a);
     g[3 * v] = (float4)(gr.x * inv_n, gr.y * inv_n, gr.z * inv_n, split ? 1.0f : 0.0f);

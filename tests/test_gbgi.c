@@ -654,6 +654,62 @@ static void test_gbgi_far_offset_and_tiny_triangles(void **state)
     gb_scene_free(b);
 }
 
+/* relMSE of image b against image a (n pixels, 3 channels), ε = 1e-2 in the denominator. */
+static double rel_mse_between(const float *a, const float *b, int n)
+{
+    double e = 0.0;
+    for (int i = 0; i < 3 * n; i++) {
+        double d = (double)b[i] - a[i];
+        e += d * d / ((double)a[i] * a[i] + 1e-2);
+    }
+    return e / (3.0 * n);
+}
+
+/* Scale: radiance does not depend on a scene's units, so the Cornell box modelled in units
+ * 1024× smaller (a 0.5 mm room) or larger (a 560 m one) renders the same image, pt and gbgi,
+ * seed for seed (power-of-two scales keep every float product exact; measured relMSE 0 and
+ * ~1e-8). Before ray offsets followed the scene's size and shadow rays ended off the light's
+ * own surface, the small box lost 13% of its light: its shadow rays, leaving their surface
+ * 1/65536 off it, hit the light's own triangle before their end. Also the box 64 units from
+ * the origin, left there (a lamp near a surface far from the origin, where 256-ulp offsets
+ * exceed the shadow ray's relative margin): its mean within 3% (noise ~1%). */
+static void test_gbgi_any_scale_same_image(void **state)
+{
+    NEED_DEVICE(state);
+    gb_render_opts o;
+    base_opts(&o, 24, 24, 16, 32, 7);
+    gb_gbgi_opts g;
+    gbgi_defaults(&g);
+    g.round_spp = 16;
+    for (int mode = 0; mode < 2; mode++) {
+        gb_scene *a = cornell();
+        float *ia = render(a, &o, mode ? &g : NULL, NULL);
+        const float scales[2] = {0x1p-10f, 0x1p10f};
+        for (int k = 0; k < 3; k++) {
+            gb_scene *b = cornell();
+            if (k < 2)
+                transform_scene(b, scales[k], 0.0f);
+            else
+                transform_scene(b, 1.0f, 64.0f);
+            float *ib = render(b, &o, mode ? &g : NULL, NULL);
+            double r = rel_mse_between(ia, ib, 24 * 24), m = mean_of(ib, 24 * 24) / mean_of(ia, 24 * 24);
+            printf("%s, %s: relMSE %.3g, mean ratio %.5f\n", mode ? "gbgi" : "pt",
+                   k == 0 ? "scale 2^-10" : k == 1 ? "scale 2^10" : "moved by 64", r, m);
+            assert_true(all_finite(ib, 24 * 24));
+            if (k < 2) {
+                assert_true(r < 1e-6);
+                assert_true(fabs(m - 1.0) < 1e-4);
+            } else {
+                assert_true(fabs(m - 1.0) < 0.03);
+            }
+            free(ib);
+            gb_scene_free(b);
+        }
+        free(ia);
+        gb_scene_free(a);
+    }
+}
+
 /* Progressive mode: the voxel scale shrinks from round to round and the error keeps falling as
  * rounds accumulate: 8× the rounds at least halve the relMSE against a pt reference (pure
  * variance would fall 8×; the bound leaves room for the reference's own noise and the bias
@@ -795,6 +851,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),
         cmocka_unit_test(test_gbgi_hard_cases),
         cmocka_unit_test(test_gbgi_far_offset_and_tiny_triangles),
+        cmocka_unit_test(test_gbgi_any_scale_same_image),
         cmocka_unit_test(test_gbgi_progressive_error_keeps_falling),
 #ifdef GB_TEST_DEVICE
         cmocka_unit_test(test_gbgi_device_matches_host),

@@ -156,10 +156,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                     float side_l = gb_vec3_dot(ls.wi, sf.ng);
                     gb_vec3 f = gb_bsdf_eval(&sf.bsdf, wo, wl);
                     if (gb_vec3_max_comp(f) > 0.0f && side_l * side_o > 0.0f) {
-                        gb_vec3 ol = gb_offset_ray_origin(sf.p, side_l > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
-                        float tmax = isinf(ls.dist) ? INFINITY : ls.dist * (1.0f - 1e-4f);
-                        (*rays)++;
-                        if (!gb_tracer_occluded(tr, ol, ls.wi, tmax)) {
+                        if (gb_light_visible(tr, sf.p, side_l > 0.0f ? sf.ng : gb_vec3_neg(sf.ng), &ls, rays)) {
                             float w = ls.delta ? 1.0f : gb_mis_power(ls.pdf, gb_bsdf_pdf(&sf.bsdf, wo, wl));
                             gb_vec3 c = gb_vec3_scale(gb_vec3_mul(gb_vec3_mul(T, f), ls.Li),
                                                       gb_fabsf(wl.z) * w / ls.pdf);
@@ -194,7 +191,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 T = gb_vec3_scale(T, 1.0f / q);
                 beta = gb_vec3_scale(beta, 1.0f / q);
             }
-            org = gb_offset_ray_origin(sf.p, side_i > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
+            org = gb_offset_ray_origin(tr, sf.p, side_i > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
             dir = wi_w;
             (*rays)++;
             h = gb_tracer_intersect(tr, org, dir, INFINITY);
@@ -239,10 +236,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
             float side_l = gb_vec3_dot(ls.wi, sf.ng);
             rec->wl_oct[r] = gb_oct_encode_fast(ls.wi);
             if (side_l * side_o > 0.0f) {
-                gb_vec3 ol = gb_offset_ray_origin(sf.p, side_l > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
-                float tmax = isinf(ls.dist) ? INFINITY : ls.dist * (1.0f - 1e-4f);
-                (*rays)++;
-                if (!gb_tracer_occluded(tr, ol, ls.wi, tmax)) {
+                if (gb_light_visible(tr, sf.p, side_l > 0.0f ? sf.ng : gb_vec3_neg(sf.ng), &ls, rays)) {
                     gb_vec3 wl = gb_frame_to_local(sf.frame, ls.wi);
                     float w = ls.delta ? 1.0f : gb_mis_balance(ls.pdf, gb_bsdf_pdf_defensive(&sf.bsdf, wo, wl));
                     set3(rec->ll, r, gb_vec3_scale(ls.Li, w / ls.pdf));
@@ -281,7 +275,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
         last = LAST_RECORD;
         last_pdf = bs.pdf;
         last_p = sf.p;
-        org = gb_offset_ray_origin(sf.p, side_i > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
+        org = gb_offset_ray_origin(tr, sf.p, side_i > 0.0f ? sf.ng : gb_vec3_neg(sf.ng));
         dir = wi_w;
         (*rays)++;
         h = gb_tracer_intersect(tr, org, dir, INFINITY);

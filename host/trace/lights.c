@@ -102,6 +102,24 @@ int gb_light_sample_draw(const gb_tracer *tr, gb_vec3 p, float u0, float u1, flo
     return 1;
 }
 
+int gb_light_visible(const gb_tracer *tr, gb_vec3 p, gb_vec3 n, const gb_light_sample *ls, uint64_t *rays)
+{
+    gb_vec3 o = gb_offset_ray_origin(tr, p, n);
+    (*rays)++;
+    if (isinf(ls->dist))
+        return !gb_tracer_occluded(tr, o, ls->wi, INFINITY);
+    gb_vec3 q = ls->point;
+    if (!ls->delta) {
+        gb_vec3 nl = gb_vec3_load(tr->tri_ng, ls->tri);
+        q = gb_offset_ray_origin(tr, q, gb_vec3_dot(nl, gb_vec3_sub(o, q)) < 0.0f ? gb_vec3_neg(nl) : nl);
+    }
+    gb_vec3 d = gb_vec3_sub(q, o);
+    float len = gb_vec3_length(d);
+    if (!(len > 0.0f))
+        return 1; /* both ends offset to one point: nothing lies between */
+    return !gb_tracer_occluded(tr, o, gb_vec3_scale(d, 1.0f / len), len * (1.0f - 1e-4f));
+}
+
 float gb_light_pdf_area(const gb_tracer *tr, uint32_t tri, gb_vec3 p, gb_vec3 q)
 {
     float pick = tr->tri_pick_pdf[tri];

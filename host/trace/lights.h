@@ -22,6 +22,12 @@ typedef struct gb_light_sample {
  * caller traces the shadow ray. u0 picks the emitter, u1/u2 the point. */
 int gb_light_sample_draw(const gb_tracer *tr, gb_vec3 p, float u0, float u1, float u2, gb_light_sample *ls);
 
+/* Whether light sample ls, drawn from surface point p, is visible from it: the shadow ray
+ * leaves p offset along n (its geometric normal on the side of ls.wi) and ends at the light
+ * point offset off its own triangle toward p (as pbrt's SpawnRayTo), so that neither end's
+ * surface can block it however small the scene or far the light. Counts one ray in *rays. */
+int gb_light_visible(const gb_tracer *tr, gb_vec3 p, gb_vec3 n, const gb_light_sample *ls, uint64_t *rays);
+
 /* Solid-angle pdf with which gb_light_sample_draw() would have chosen point q on emissive
  * triangle tri from p (the MIS weight of a BSDF-sampled hit on an emitter). */
 float gb_light_pdf_area(const gb_tracer *tr, uint32_t tri, gb_vec3 p, gb_vec3 q);

@@ -66,11 +66,7 @@ static gb_vec3 trace_path(const gb_tracer *tr, int max_depth, gb_vec3 org, gb_ve
                 float side_i = gb_vec3_dot(ls.wi, s.ng);
                 gb_vec3 f = gb_bsdf_eval(&s.bsdf, wo, wi);
                 if (gb_vec3_max_comp(f) > 0.0f && side_i * side_o != 0.0f) {
-                    gb_vec3 n_off = side_i > 0.0f ? s.ng : gb_vec3_neg(s.ng);
-                    gb_vec3 o = gb_offset_ray_origin(s.p, n_off);
-                    float tmax = isinf(ls.dist) ? INFINITY : ls.dist * (1.0f - 1e-4f);
-                    (*rays)++;
-                    if (!gb_tracer_occluded(tr, o, ls.wi, tmax)) {
+                    if (gb_light_visible(tr, s.p, side_i > 0.0f ? s.ng : gb_vec3_neg(s.ng), &ls, rays)) {
                         float w = ls.delta ? 1.0f : power_heuristic(ls.pdf, gb_bsdf_pdf(&s.bsdf, wo, wi));
                         float c = fabsf(wi.z) * w / ls.pdf;
                         L = gb_vec3_add(L, gb_vec3_scale(gb_vec3_mul(gb_vec3_mul(beta, f), ls.Li), c));
@@ -103,7 +99,7 @@ static gb_vec3 trace_path(const gb_tracer *tr, int max_depth, gb_vec3 org, gb_ve
                 break;
             beta = gb_vec3_scale(beta, 1.0f / q);
         }
-        org = gb_offset_ray_origin(s.p, side_i > 0.0f ? s.ng : gb_vec3_neg(s.ng));
+        org = gb_offset_ray_origin(tr, s.p, side_i > 0.0f ? s.ng : gb_vec3_neg(s.ng));
         dir = wi_w;
         (*rays)++;
         h = gb_tracer_intersect(tr, org, dir, INFINITY);

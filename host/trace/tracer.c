@@ -131,6 +131,11 @@ gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out)
                             scene->bounds_max[2] - scene->bounds_min[2]);
         tr->scene_radius = 0.5f * gb_vec3_length(ext);
     }
+    /* A power of two, so that offsets stay exact scalings of the chapter's; never above 1,
+     * so that scenes of a metre and more keep its constants. */
+    tr->offset_scale = 1.0f;
+    while (tr->offset_scale > 0x1p-60f && 0.5f * tr->offset_scale >= tr->scene_radius)
+        tr->offset_scale *= 0.5f;
     st = build_emitters(tr);
     if (st)
         goto fail;
@@ -295,11 +300,12 @@ static int32_t float_as_int(float f)
     return i;
 }
 
-gb_vec3 gb_offset_ray_origin(gb_vec3 p, gb_vec3 n)
+gb_vec3 gb_offset_ray_origin(const gb_tracer *tr, gb_vec3 p, gb_vec3 n)
 {
     /* Constants of the chapter: origin() is the region near 0 where a fixed float offset is
-     * used, float_scale that offset, int_scale the offset in ulps elsewhere. */
-    const float origin = 1.0f / 32.0f, float_scale = 1.0f / 65536.0f, int_scale = 256.0f;
+     * used, float_scale that offset (both for a scene of unit size), int_scale the offset in
+     * ulps elsewhere. */
+    const float origin = tr->offset_scale / 32.0f, float_scale = tr->offset_scale / 65536.0f, int_scale = 256.0f;
     int32_t oi[3] = {(int32_t)(int_scale * n.x), (int32_t)(int_scale * n.y), (int32_t)(int_scale * n.z)};
     float pv[3] = {p.x, p.y, p.z}, nv[3] = {n.x, n.y, n.z}, r[3];
     for (int k = 0; k < 3; k++) {

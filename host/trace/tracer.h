@@ -31,6 +31,8 @@ typedef struct gb_tracer {
     float *emitter_cdf;     /* num_emitters + 1 entries, cdf[0] = 0, cdf[n] = 1 */
     float *tri_pick_pdf;    /* per triangle: probability that NEE picks it (0 if not emissive) */
     float scene_radius;     /* bounding-sphere radius (directional lights cover its disc) */
+    float offset_scale;     /* gb_offset_ray_origin's length scale: 1, or for a scene smaller
+                             * than a metre the power of two at or above its radius */
     float scene_center[3];
 } gb_tracer;
 
@@ -60,7 +62,9 @@ void gb_tracer_intersect16(const gb_tracer *tr, const int *valid, const gb_vec3 
 /* Offsets a surface point along the geometric normal n (pointing to the side the new ray
  * leaves from) so that the ray cannot re-hit its own triangle, with an offset that grows with
  * the coordinates' magnitude (Wächter & Binder, "A Fast and Robust Method for Avoiding
- * Self-Intersection", Ray Tracing Gems ch. 6). */
-gb_vec3 gb_offset_ray_origin(gb_vec3 p, gb_vec3 n);
+ * Self-Intersection", Ray Tracing Gems ch. 6). The chapter's fixed offset near the origin
+ * (1/65536 within 1/32 of it) assumes scenes of about unit size; both scale with
+ * tr->offset_scale, so that a scene modelled in kilometres as a millimetre renders alike. */
+gb_vec3 gb_offset_ray_origin(const gb_tracer *tr, gb_vec3 p, gb_vec3 n);
 
 #endif

@@ -745,7 +745,8 @@ static void test_gbgi_progressive_error_keeps_falling(void **state)
 
 #ifdef GB_TEST_DEVICE
 /* No result depends on the work-group size (issue 6): the same render with local sizes 16 and
- * 128 (every gbgi and graph kernel) gives the same bytes. */
+ * 128 (every gbgi and graph kernel; the glossy floor voxelised, so that the direction bins and
+ * the sample-by-sample gather run too) gives the same bytes. */
 static void test_gbgi_same_image_for_any_work_group_size(void **state)
 {
     NEED_DEVICE(state);
@@ -755,6 +756,7 @@ static void test_gbgi_same_image_for_any_work_group_size(void **state)
     gb_gbgi_opts g;
     gbgi_defaults(&g);
     g.round_spp = 4;
+    g.glossy_voxels = 1;
     setenv("GBGI_LOCAL_SIZE", "16", 1);
     float *a = render(s, &o, &g, NULL);
     setenv("GBGI_LOCAL_SIZE", "128", 1);
@@ -775,9 +777,11 @@ static void test_gbgi_device_matches_host(void **state)
 {
     NEED_DEVICE(state);
     const int w = 32, h = 24;
-    for (int run = 0; run < 3; run++) {
-        /* The specular scene, with camera-only samples (--aa 3), and the split gather. */
-        gb_scene *s = run < 2 ? cornell_specular() : cornell_plastic();
+    for (int run = 0; run < 4; run++) {
+        /* The specular scene, with camera-only samples (--aa 3), the split gather, and the
+         * specular scene's glossy metal floor voxelised (--glossy-voxels: direction bins and the
+         * sample-by-sample gather). */
+        gb_scene *s = run == 2 ? cornell_plastic() : cornell_specular();
         uint32_t aa = run == 1 ? 3u : 1u;
         gb_render_opts o;
         base_opts(&o, w, h, 8, 32, 77);
@@ -785,6 +789,7 @@ static void test_gbgi_device_matches_host(void **state)
         gbgi_defaults(&g);
         g.round_spp = 8;
         g.aa = aa;
+        g.glossy_voxels = run == 3;
         gb_gbgi_stats gd, gh;
         float *dev = render(s, &o, &g, &gd);
         g.host_only = 1;

@@ -54,6 +54,8 @@ static const char usage_text[] =
     "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE)\n"
     "      --graph-host       run the graph stages with the host reference instead of OpenCL\n"
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
+    "      --glossy-voxels    voxelise mostly glossy vertices (metals) above --near-specular too;\n"
+    "                         by default they continue the chain as near-specular ones do\n"
     "      --sharp-indirect   the indirect part of the irradiance vectors from the voxel alone, not its\n"
     "                         3x3x3 neighbourhood\n"
     "      --voxel-filter F   irradiance at a pixel sample: tent (trilinear over the 8 voxels around it,\n"
@@ -83,7 +85,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -97,7 +99,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
         {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
-        {"sharp-indirect", no_argument, 0, O_SHARP}, {"near-specular", required_argument, 0, O_NEAR},
+        {"sharp-indirect", no_argument, 0, O_SHARP}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -179,6 +181,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_REFINE:
         case O_GRAPH_HOST:
         case O_SHARP:
+        case O_GLOSSY:
         case O_EXACT_GATHER: {
             char msg[192];
             if (gb_parse_gbgi_option(opts[li].name, optarg, &a->g, msg, sizeof msg) < 0)

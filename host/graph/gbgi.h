@@ -15,6 +15,7 @@ typedef struct gb_gbgi_opts {
     float voxel_px;       /* a voxel covers about this many pixels at its camera distance */
     uint32_t gather;      /* M: at most this many voxel samples per pixel sample (0 = all) */
     float near_specular;  /* GGX α below which a vertex continues the chain, unvoxelised */
+    int glossy_voxels;    /* voxelise mostly glossy vertices too (else they continue the chain) */
     uint32_t rr_depth;    /* path depth from which record continuations play Russian roulette */
     uint32_t aa;          /* camera samples per path sample: aa − 1 of them only gather (≥ 1) */
     uint32_t round_spp;   /* samples per pixel per round (0 = from the memory budget) */

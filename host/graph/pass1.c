@@ -143,7 +143,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
         float urr = gb_rng_float(&rng);
         gb_bsdf_sampled bs;
 
-        if (gb_bsdf_is_near_specular(&sf.bsdf, g->near_specular)) {
+        if (gb_bsdf_is_near_specular(&sf.bsdf, g->near_specular, g->glossy_voxels)) {
             /* Chain vertex: plain path tracing, its throughput goes into the segment. A glossy
              * (non-delta) one also samples a light, as pt does: with MIS against its BSDF
              * sampling, added where the segment's emission goes (the pixel before the first

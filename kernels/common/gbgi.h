@@ -130,12 +130,22 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
 
 /* 1 when a vertex with this BSDF is near-specular: it continues the camera chain with plain
  * path tracing instead of being voxelised (DESIGN §3), because its lobe is narrower than any
- * direction bin, or because it has a delta lobe. */
-GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min)
+ * direction bin, or because it has a delta lobe; and, unless glossy_voxels, because its glossy
+ * lobe carries GB_SPLIT_GLOSSY_SHARE or more of what it reflects (a metal, a plastic over a
+ * dark base) at any roughness. Such a voxel's few direction bins are not direction-free
+ * enough: a room of rough metal walls (128², 32 spp, two seeds) voxelised at roughness 0.6, 0.8
+ * and 1 (k = 2, 1, 1 bins a side) had bias shares of 0.31, 0.61 and 0.66 (its diffuse ceiling
+ * ~10% dark), and at roughness 0.4–0.5 the gather's reuse across ω_o made fireflies (relMSE
+ * 3× pt's at equal spp); traced through, relMSE fell 2.4×, 1.0×, 1.2× and 6× at 30–40% less
+ * time. (The suite's glossy_metal: +5% relMSE at equal time, its roughness-0.7 sphere now
+ * traced.) */
+GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min, int glossy_voxels)
 {
     if (gb_bsdf_is_lambert(b))
         return 0;
-    return b->alpha < gb_fmaxf(alpha_min, GB_ALPHA_DELTA) || b->transmission > 0.0f;
+    if (b->alpha < gb_fmaxf(alpha_min, GB_ALPHA_DELTA) || b->transmission > 0.0f)
+        return 1;
+    return !glossy_voxels && !gb_bsdf_mostly_diffuse(b);
 }
 
 /* Record flags (bits 16.. of a record's material word; the low 16 bits are the material id). */

@@ -136,8 +136,8 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
  * enough: a room of rough metal walls (128², 32 spp, two seeds) voxelised at roughness 0.6, 0.8
  * and 1 (k = 2, 1, 1 bins a side) had bias shares of 0.31, 0.61 and 0.66 (its diffuse ceiling
  * ~10% dark), and at roughness 0.4–0.5 the gather's reuse across ω_o made fireflies (relMSE
- * 3× pt's at equal spp); traced through, relMSE fell 2.4×, 1.0×, 1.2× and 6× at 30–40% less
- * time. (The suite's glossy_metal: +5% relMSE at equal time, its roughness-0.7 sphere now
+ * 3× pt's at equal spp); traced through, relMSE 2.4× lower, about equal, 1.2× and 6× lower
+ * in 26–40% less time. (The suite's glossy_metal: +5% relMSE at equal time, its roughness-0.7 sphere now
  * traced.) */
 GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min, int glossy_voxels)
 {

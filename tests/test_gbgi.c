@@ -450,6 +450,55 @@ static void test_gbgi_specular_scene_close_to_pt(void **state)
     gb_scene_free(s);
 }
 
+/* The Cornell box with floor and three walls of rough metal (roughness 0.45, GGX α 0.2; the
+ * ceiling and blocks white): gbgi's relMSE at equal spp below pt's (64 spp, against a 1024-spp
+ * pt reference, summed over two seeds). Mostly glossy vertices continue the chain (measured:
+ * 0.29 of pt's, host and device); voxelised (--glossy-voxels, as before session 10), sharing
+ * samples across ω_o through the gather made fireflies: 4.6× pt's. */
+static void test_gbgi_metal_room_below_pt(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = cornell();
+    gb_material metal = gb_sb_lambert(0.9f, 0.8f, 0.6f, 0, 0, 0, 0);
+    metal.metallic = 1.0f;
+    metal.roughness = 0.45f;
+    metal.specular = 1.0f;
+    uint32_t mm = gb_sb_add_material(s, metal);
+    const uint32_t tris[] = {0, 1, 4, 5, 6, 7, 8, 9}; /* floor, back, left, right (cornell.c) */
+    for (size_t i = 0; i < sizeof tris / sizeof tris[0]; i++)
+        s->tri_material[tris[i]] = mm;
+    gb_sb_finish(s);
+    const int w = 24, h = 24;
+    gb_render_opts o;
+    base_opts(&o, w, h, 1024, 32, 300);
+    float *ref = render(s, &o, NULL, NULL);
+    double ept = 0.0, egi[2] = {0.0, 0.0};
+    for (uint64_t seed = 1; seed <= 2; seed++) {
+        base_opts(&o, w, h, 64, 32, seed);
+        float *pt = render(s, &o, NULL, NULL);
+        gb_metrics m;
+        gb_metrics_compute(pt, ref, w, h, &m);
+        ept += m.relmse;
+        free(pt);
+        for (int voxelised = 0; voxelised < 2; voxelised++) {
+            gb_gbgi_opts g;
+            gbgi_defaults(&g);
+            g.round_spp = 64;
+            g.glossy_voxels = voxelised;
+            float *gi = render(s, &o, &g, NULL);
+            assert_true(all_finite(gi, w * h));
+            gb_metrics_compute(gi, ref, w, h, &m);
+            egi[voxelised] += m.relmse;
+            free(gi);
+        }
+    }
+    printf("metal room 64 spp, two seeds: relMSE pt %.4f, gbgi %.4f (%.2f of pt), voxelised %.4f (%.2f)\n", ept,
+           egi[0], egi[0] / ept, egi[1], egi[1] / ept);
+    assert_true(egi[0] < ept);
+    free(ref);
+    gb_scene_free(s);
+}
+
 /* A budget that forces ≥ 4 rounds gives the same image statistics as one round, and the
  * round's accounted peak stays under the budget. Over six seeds: the image mean of one 24×24
  * render at 16 spp varies by ±4% and its relMSE by 5× from seed to seed (pixel coverage of the
@@ -852,6 +901,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_tiny_voxels_match_pt_mean),
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),
+        cmocka_unit_test(test_gbgi_metal_room_below_pt),
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),
         cmocka_unit_test(test_gbgi_hard_cases),

@@ -419,6 +419,18 @@ def scene_corridor():
     return s
 
 
+def scene_metal_room():
+    s = Scene("metal_room", "room of rough metal walls and floor (roughness 0.3-0.5), white ceiling and block: glossy interreflection")
+    s.room({"floor": s.material("metal_floor", metal((0.8, 0.8, 0.8), 0.4)), "ceiling": s.material("white", diffuse(WHITE)),
+            "back": s.material("metal_back", metal((0.9, 0.7, 0.5), 0.3)),
+            "left": s.material("metal_left", metal((0.9, 0.3, 0.3), 0.5)),
+            "right": s.material("metal_right", metal((0.3, 0.9, 0.3), 0.5))}, (0, 0, 0), (1, 1, 1))
+    s.light_quad("light", (0.5, 0.999, 0.5), 0.25, 0.25, (0, -1, 0), WARM, 17.0)
+    s.box(s.material("block", diffuse(WHITE)), (0.4, 0.25, 0.45), (0.3, 0.5, 0.3), 20)
+    s.look((0.5, 0.5, 2.3), (0.5, 0.5, 0.0), 36.0)
+    return s
+
+
 def scene_spot():
     s = Scene("spot_light", "a spot light and a point light (KHR_lights_punctual) in a room; no area emitter")
     w = cornell_room(s, light=False, left=(0.7, 0.7, 0.7), right=BLUE)
@@ -545,7 +557,7 @@ def scene_sun_window():
 
 SCENES = [scene_bleeding, scene_mirror_wall, scene_glass, scene_glossy, scene_tiny_light, scene_large_dim_light,
           scene_indirect_room, scene_corridor, scene_spot, scene_textured, scene_mesh_100k, scene_thin_walls,
-          scene_sun_window]
+          scene_sun_window, scene_metal_room]
 
 
 def main():

@@ -180,7 +180,9 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 break;
             T = gb_vec3_mul(T, bs.weight);
             beta = gb_vec3_mul(beta, bs.weight);
-            refracted |= transmit;
+            /* Only a solid refracts (focuses, as a lens: a caustic); a thin-walled pane passes
+             * light straight through, as smooth as the light it passes. */
+            refracted |= transmit && (sf.bsdf.flags & GB_MAT_VOLUME);
             last = (bs.flags & GB_SAMPLE_DELTA) ? LAST_DELTA : LAST_GLOSSY;
             last_pdf = bs.pdf;
             last_p = sf.p;

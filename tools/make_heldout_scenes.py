@@ -82,13 +82,26 @@ def bumpy_sphere_light():
     return s
 
 
+def covered_light():
+    s = M.Scene("covered_light", "Cornell room whose ceiling light sits behind a thin (thin-walled) glass pane")
+    w = M.cornell_room(s)
+    pane = s.material("pane", {"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1], "metallicFactor": 0.0,
+                                                        "roughnessFactor": 0.0},
+                               "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                                              "KHR_materials_ior": {"ior": 1.5}}})
+    s.quad(pane, (0.3, 0.95, 0.3), (0.4, 0, 0), (0, 0, 0.4), (0, -1, 0))
+    s.box(w, (0.33, 0.3, 0.38), (0.28, 0.6, 0.28), 18)
+    s.box(w, (0.68, 0.15, 0.66), (0.28, 0.3, 0.28), -17)
+    return s
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="bench-heldout/scenes")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     for s in (glossy_floor(), many_lights(), metal_room("metal_room_r6", 0.6), metal_room("metal_room_r8", 0.8),
-              metal_room("metal_room_r10", 1.0), bumpy_sphere_light()):
+              metal_room("metal_room_r10", 1.0), bumpy_sphere_light(), covered_light()):
         s.extras = {"width": 128, "height": 128}
         print(s.write(args.out))
 

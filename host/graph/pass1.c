@@ -134,7 +134,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                     rec->mat[prev] |= GB_REC_CHAIN_EMIT;
             }
         }
-        if (depth >= o->max_depth)
+        if (depth >= o->max_depth || !gb_bsdf_scatters(&sf.bsdf))
             break;
         gb_vec3 wo = gb_frame_to_local(sf.frame, wo_w);
         float side_o = gb_vec3_dot(wo_w, sf.ng);

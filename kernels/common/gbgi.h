@@ -128,6 +128,16 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
     return (gb_u32)gb_clampf(gb_floorf(k + 0.999f), 1.0f, 8.0f);
 }
 
+/* 0 when a surface reflects and transmits nothing (black, no specular layer, no glass: an
+ * emitter of the usual glTF kind, a sky dome): a path ends there, with no record. Such records
+ * shared their light samples with nobody (their voxels hold only their material) and cost a
+ * shadow ray, a continuation and a voxel each: under a sky dome, most continuations ended on
+ * it (session 10: 1.45M records and 92k voxels for 1M samples of a 128² view). */
+GB_FN int gb_bsdf_scatters(const gb_bsdf *b)
+{
+    return gb_bsdf_has_spec(b) || gb_bsdf_w_glass(b) > 0.0f || gb_bsdf_has_diffuse(b);
+}
+
 /* 1 when a vertex with this BSDF is near-specular: it continues the camera chain with plain
  * path tracing instead of being voxelised (DESIGN §3), because its lobe is narrower than any
  * direction bin, or because it has a delta lobe; and, unless glossy_voxels, because its glossy

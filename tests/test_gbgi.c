@@ -826,11 +826,17 @@ static void test_gbgi_device_matches_host(void **state)
 {
     NEED_DEVICE(state);
     const int w = 32, h = 24;
-    for (int run = 0; run < 4; run++) {
-        /* The specular scene, with camera-only samples (--aa 3), the split gather, and the
+    for (int run = 0; run < 5; run++) {
+        /* The specular scene, with camera-only samples (--aa 3), the split gather, the
          * specular scene's glossy metal floor voxelised (--glossy-voxels: direction bins and the
-         * sample-by-sample gather). */
-        gb_scene *s = run == 2 ? cornell_plastic() : cornell_specular();
+         * sample-by-sample gather), and the plastic box under a ceiling-sized light (its light
+         * samples averaged as bounce light, GB_REC_WIDE_LIGHT). */
+        gb_scene *s = run == 2 || run == 4 ? cornell_plastic() : cornell_specular();
+        if (run == 4) {
+            gb_material panel = gb_sb_lambert(0.5f, 0.5f, 0.5f, 2.0f, 2.0f, 2.0f, 0);
+            s->tri_material[2] = s->tri_material[3] = gb_sb_add_material(s, panel); /* the ceiling */
+            gb_sb_finish(s);
+        }
         uint32_t aa = run == 1 ? 3u : 1u;
         gb_render_opts o;
         base_opts(&o, w, h, 8, 32, 77);

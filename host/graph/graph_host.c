@@ -592,7 +592,23 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 ind = gb_vec3_add(ind, em);
                 em = gb_v3s(0.0f);
             }
-            float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(rec->n_oct[i]), wb), 0.0f), ww = 1.0f, wo = ci;
+            gb_vec3 nr = gb_oct_decode(rec->n_oct[i]);
+            float ci = gb_fmaxf(gb_vec3_dot(nr, wb), 0.0f), ww = 1.0f, wo = ci;
+            if (rec->mat[i] & GB_REC_WIDE_LIGHT) { /* a wide light's sample: bounce light (as gb_gbgi_irradiance) */
+                float cl = gb_fmaxf(gb_vec3_dot(nr, wl), 0.0f), wwl = 1.0f, wol = cl;
+                if (split) {
+                    wol *= gb_irradiance_weight(&fb, cl);
+                    wwl = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl));
+                }
+                const float lw[3] = {ll.x, ll.y, ll.z};
+                for (int c = 0; c < 3; c++) {
+                    own_acc[c] += lw[c] * wol;
+                    ind_acc[3 * c] += wl.x * lw[c] * wwl;
+                    ind_acc[3 * c + 1] += wl.y * lw[c] * wwl;
+                    ind_acc[3 * c + 2] += wl.z * lw[c] * wwl;
+                }
+                ll = gb_v3s(0.0f);
+            }
             if (split) {
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
                 wo *= gb_irradiance_weight(&fb, ci);

@@ -242,6 +242,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                     gb_vec3 wl = gb_frame_to_local(sf.frame, ls.wi);
                     float w = ls.delta ? 1.0f : gb_mis_balance(ls.pdf, gb_bsdf_pdf_defensive(&sf.bsdf, wo, wl));
                     set3(rec->ll, r, gb_vec3_scale(ls.Li, w / ls.pdf));
+                    if (!ls.delta && ls.pdf < GB_GBGI_WIDE_PDF)
+                        rec->mat[r] |= GB_REC_WIDE_LIGHT;
                 }
             }
         }

@@ -162,6 +162,19 @@ GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min, int glossy
 #define GB_REC_HAS_NEXT (1u << 16) /* the continuation reached the next record (index + 1) */
 #define GB_REC_PRIMARY (1u << 17)  /* first non-specular vertex of a camera path */
 #define GB_REC_CHAIN_EMIT (1u << 18) /* its Eb holds light found through a chain that refracted */
+#define GB_REC_WIDE_LIGHT (1u << 19) /* its light sample's pdf is below GB_GBGI_WIDE_PDF */
+
+/* A light sample of solid-angle pdf below GB_GBGI_WIDE_PDF (an area light wider than about
+ * 1/GB_GBGI_WIDE_PDF sr seen from the record, ½ sr: a sky dome, a ceiling-sized panel) lights
+ * a voxel as smoothly as bounce light does, and is averaged over the 3×3×3 neighbourhood with
+ * it (gb_gbgi_irradiance) instead of staying the voxel's own; narrower lights (and punctual
+ * ones) keep their sharp shadows. 256², 32 spp, four seeds, relMSE without → with (pdf below
+ * 1, 2, 4): large_dim_light 5.13e-4 → 3.69e-4, 3.10e-4, 3.01e-4 (bias² 1.2e-5 → 1.2, 1.2,
+ * 1.1e-5); indirect_room 1.95e-3 → 1.85e-3, 1.83e-3, 1.83e-3 (bias² 2.0e-4 → 2.2e-4);
+ * bleeding at 4: 3.06e-4 → 3.02e-4 but bias² 2.9e-6 → 4.9e-6 (walls near its light); the
+ * other scenes have no such light below 4. A held-out ground under a sky dome, 128²: 1.34e-3
+ * → 1.00e-3. */
+#define GB_GBGI_WIDE_PDF 2.0f
 #define GB_REC_MAT_MASK 0xffffu
 
 /* A pixel sample's first record is a camera-only ("query") record, index q in the round's query
@@ -504,6 +517,7 @@ GB_FN int gb_gbgi_refine_test(gb_u32 *cnt, gb_u32 *lit)
 #define GB_OCT_DIRECT 16u
 #define GB_OCT_NEAR 32u
 #define GB_OCT_CHAIN 64u
+#define GB_OCT_WIDE 128u /* GB_REC_WIDE_LIGHT: its light sample is bounce light (gb_gbgi_irradiance) */
 
 /* Light found through a refracting chain stays a voxel's own (sharp, a caustic) only where at
  * least GB_GBGI_CHAIN_MIN of its records found some; a voxel where a single record did (a rare

@@ -90,7 +90,8 @@ __kernel void gb_gbgi_keys(const __global float *pos, const __global uint *n_oct
         oct[i] = (uchar)(o | (gb_gbgi_record_lit(ll, mat, i, p.num_records) ? GB_OCT_LIT : 0u) |
                          (gb_gbgi_record_direct(ll, i) ? GB_OCT_DIRECT : 0u) |
                          (gb_gbgi_record_near(&p, pos, mat, i, p.num_records, k) ? GB_OCT_NEAR : 0u) |
-                         ((mat[i] & GB_REC_CHAIN_EMIT) ? GB_OCT_CHAIN : 0u));
+                         ((mat[i] & GB_REC_CHAIN_EMIT) ? GB_OCT_CHAIN : 0u) |
+                         ((mat[i] & GB_REC_WIDE_LIGHT) ? GB_OCT_WIDE : 0u));
 }
 
 /* Refinement counts (gb_gbgi_refine_voxel): per record, one more in its voxel's octant (low 32
@@ -464,7 +465,24 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
             em = gb_v3s(0.0f);
         }
         /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
-        float ci = gb_fmaxf(gb_vec3_dot(gb_oct_decode(p_n[q]), wb), 0.0f), ww = 1.0f, wo = ci;
+        gb_vec3 nr = gb_oct_decode(p_n[q]);
+        float ci = gb_fmaxf(gb_vec3_dot(nr, wb), 0.0f), ww = 1.0f, wo = ci;
+        if (o & GB_OCT_WIDE) {
+            /* A wide light's sample: bounce light (GB_GBGI_WIDE_PDF), weighted as a
+             * continuation in its direction wl. */
+            float cl = gb_fmaxf(gb_vec3_dot(nr, wl), 0.0f), wwl = 1.0f, wol = cl;
+#ifndef GB_LAMBERT_ONLY
+            if (split) {
+                wol *= gb_irradiance_weight(&fb, cl);
+                wwl = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl));
+            }
+#endif
+            own = gb_vec3_add(own, gb_vec3_scale(ll, wol));
+            ir = gb_vec3_add(ir, gb_vec3_scale(wl, ll.x * wwl));
+            ig = gb_vec3_add(ig, gb_vec3_scale(wl, ll.y * wwl));
+            ib = gb_vec3_add(ib, gb_vec3_scale(wl, ll.z * wwl));
+            ll = gb_v3s(0.0f);
+        }
 #ifndef GB_LAMBERT_ONLY
         if (split) {
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));

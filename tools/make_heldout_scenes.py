@@ -95,13 +95,30 @@ def covered_light():
     return s
 
 
+def outdoor_sky():
+    s = M.Scene("outdoor_sky", "ground, two boxes and a pillar under an emissive sky dome (double-sided, base black)")
+    s.quad(s.material("ground", M.diffuse((0.4, 0.38, 0.35))), (-20, 0, -20), (40, 0, 0), (0, 0, 40), (0, 1, 0))
+    sky = s.material("sky", {"pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0.0,
+                                                      "roughnessFactor": 1.0},
+                             "emissiveFactor": [0.5, 0.7, 1.0], "doubleSided": True,
+                             "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}})
+    s.sphere(sky, (0, 0, 0), 30.0, 32, 16)
+    w = s.material("white", M.diffuse(M.WHITE))
+    s.box(w, (0, 0.5, 0), (1, 1, 1), 30)
+    s.box(s.material("red", M.diffuse(M.RED)), (1.6, 0.3, 0.8), (0.6, 0.6, 0.6), -10)
+    s.box(w, (-1.2, 1.0, 0.5), (0.2, 2.0, 0.2), 0)
+    s.look((0.5, 1.6, 5.0), (0.2, 0.5, 0.0), 45.0)
+    return s
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="bench-heldout/scenes")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     for s in (glossy_floor(), many_lights(), metal_room("metal_room_r6", 0.6), metal_room("metal_room_r8", 0.8),
-              metal_room("metal_room_r10", 1.0), bumpy_sphere_light(), covered_light()):
+              metal_room("metal_room_r10", 1.0), bumpy_sphere_light(), covered_light(),
+              outdoor_sky()):
         s.extras = {"width": 128, "height": 128}
         print(s.write(args.out))
 

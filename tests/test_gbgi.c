@@ -835,7 +835,6 @@ static void test_gbgi_device_matches_host(void **state)
         if (run == 4) {
             gb_material panel = gb_sb_lambert(0.5f, 0.5f, 0.5f, 2.0f, 2.0f, 2.0f, 0);
             s->tri_material[2] = s->tri_material[3] = gb_sb_add_material(s, panel); /* the ceiling */
-            gb_sb_finish(s);
         }
         uint32_t aa = run == 1 ? 3u : 1u;
         gb_render_opts o;

@@ -593,13 +593,9 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 em = gb_v3s(0.0f);
             }
             gb_vec3 nr = gb_oct_decode(rec->n_oct[i]);
-            float ci = gb_fmaxf(gb_vec3_dot(nr, wb), 0.0f), ww = 1.0f, wo = ci;
+            float ww, wo = gb_gbgi_bounce_weights(&fb, split, nr, nv, wb, &ww);
             if (rec->mat[i] & GB_REC_WIDE_LIGHT) { /* a wide light's sample: bounce light (as gb_gbgi_irradiance) */
-                float cl = gb_fmaxf(gb_vec3_dot(nr, wl), 0.0f), wwl = 1.0f, wol = cl;
-                if (split) {
-                    wol *= gb_irradiance_weight(&fb, cl);
-                    wwl = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl));
-                }
+                float wwl, wol = gb_gbgi_bounce_weights(&fb, split, nr, nv, wl, &wwl);
                 const float lw[3] = {ll.x, ll.y, ll.z};
                 for (int c = 0; c < 3; c++) {
                     own_acc[c] += lw[c] * wol;
@@ -609,11 +605,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 }
                 ll = gb_v3s(0.0f);
             }
-            if (split) {
+            if (split)
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-                wo *= gb_irradiance_weight(&fb, ci);
-                ww = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
-            }
             gb_vec3 ino = gb_vec3_scale(ind, wo), eo = gb_vec3_scale(em, wo);
             ind = gb_vec3_scale(ind, ww);
             em = gb_vec3_scale(em, ww);

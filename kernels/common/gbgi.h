@@ -94,6 +94,22 @@ GB_FN float gb_irradiance_weight(const gb_bsdf *b, float mu)
     return gb_bsdf_diffuse_g(b, gb_clampf(mu, 0.0f, 1.0f));
 }
 
+/* The weights of a sample that arrives from direction d at a record of normal nr in a voxel of
+ * normal nv and representative BSDF fb, in the voxel's bounce-light sums (gb_gbgi_irradiance):
+ * returned, the weight of its own-cosine sums, max(0, nr·d); in *ww, that of its world-direction
+ * sums, 1. A mostly diffuse voxel (split) multiplies both by the diffuse coupling g
+ * (gb_irradiance_weight) at the record's and at the voxel's normal; fb is not read otherwise. */
+GB_FN float gb_gbgi_bounce_weights(const gb_bsdf *fb, int split, gb_vec3 nr, gb_vec3 nv, gb_vec3 d, float *ww)
+{
+    float c = gb_fmaxf(gb_vec3_dot(nr, d), 0.0f), wo = c;
+    *ww = 1.0f;
+    if (split) {
+        wo *= gb_irradiance_weight(fb, c);
+        *ww = gb_irradiance_weight(fb, gb_vec3_dot(nv, d));
+    }
+    return wo;
+}
+
 /* The linear gather of an irradiance vector (G_r, G_g, G_b) at normal n: max(0, n·G_c) per
  * channel; times ρ/π for Lambert, times gb_split_diffuse_kd for a split gather. */
 GB_FN gb_vec3 gb_irradiance_at(gb_vec3 n, gb_vec3 gr, gb_vec3 gg, gb_vec3 gbl)

@@ -437,8 +437,11 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     uint m = gb_voxel_key_material(vkeys[v]);
     gb_bsdf fb = material_bsdf(&materials[m < p.num_materials ? m : 0u], ld3(vox_alb, v));
     int split = !(p.flags & GB_GBGI_EXACT_GATHER) && gb_bsdf_mostly_diffuse(&fb);
+    const gb_bsdf *fbp = &fb;
 #else
     const int split = 0;
+    const gb_bsdf *fbp = 0; /* not read: nothing splits */
+    const gb_vec3 nv = gb_v3s(0.0f);
 #endif
     gb_vec3 gr = gb_v3s(0.0f), gg = gb_v3s(0.0f), gbl = gb_v3s(0.0f);
     gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
@@ -466,17 +469,10 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         }
         /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
         gb_vec3 nr = gb_oct_decode(p_n[q]);
-        float ci = gb_fmaxf(gb_vec3_dot(nr, wb), 0.0f), ww = 1.0f, wo = ci;
+        float ww, wo = gb_gbgi_bounce_weights(fbp, split, nr, nv, wb, &ww);
         if (o & GB_OCT_WIDE) {
-            /* A wide light's sample: bounce light (GB_GBGI_WIDE_PDF), weighted as a
-             * continuation in its direction wl. */
-            float cl = gb_fmaxf(gb_vec3_dot(nr, wl), 0.0f), wwl = 1.0f, wol = cl;
-#ifndef GB_LAMBERT_ONLY
-            if (split) {
-                wol *= gb_irradiance_weight(&fb, cl);
-                wwl = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl));
-            }
-#endif
+            /* A wide light's sample: bounce light (GB_GBGI_WIDE_PDF) from its direction wl. */
+            float wwl, wol = gb_gbgi_bounce_weights(fbp, split, nr, nv, wl, &wwl);
             own = gb_vec3_add(own, gb_vec3_scale(ll, wol));
             ir = gb_vec3_add(ir, gb_vec3_scale(wl, ll.x * wwl));
             ig = gb_vec3_add(ig, gb_vec3_scale(wl, ll.y * wwl));
@@ -484,11 +480,8 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
             ll = gb_v3s(0.0f);
         }
 #ifndef GB_LAMBERT_ONLY
-        if (split) {
+        if (split)
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-            wo *= gb_irradiance_weight(&fb, ci);
-            ww = gb_irradiance_weight(&fb, gb_vec3_dot(nv, wb));
-        }
 #endif
         own = gb_vec3_add(own, gb_vec3_scale(ind, wo));
         eown = gb_vec3_add(eown, gb_vec3_scale(em, wo));

@@ -111,6 +111,20 @@ def outdoor_sky():
     return s
 
 
+def tv_screen():
+    s = M.Scene("tv_screen", "Cornell room lit only by a textured emissive screen on the back wall")
+    w = M.cornell_room(s, light=False)
+    t = s.texture_png(M.png_bytes(64, 64, lambda x, y: (255, 60, 40) if (x // 8 + y // 8) % 2 else (40, 120, 255)))
+    screen = s.material("screen", {"pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0.0,
+                                                            "roughnessFactor": 1.0},
+                                   "emissiveFactor": [1, 1, 1], "emissiveTexture": {"index": t},
+                                   "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 8.0},
+                                                  "KHR_materials_specular": {"specularFactor": 0.0}}})
+    s.quad(screen, (0.25, 0.35, 0.01), (0.5, 0, 0), (0, 0.3, 0), (0, 0, 1))
+    s.box(w, (0.68, 0.15, 0.66), (0.28, 0.3, 0.28), -17)
+    return s
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="bench-heldout/scenes")
@@ -118,7 +132,7 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     for s in (glossy_floor(), many_lights(), metal_room("metal_room_r6", 0.6), metal_room("metal_room_r8", 0.8),
               metal_room("metal_room_r10", 1.0), bumpy_sphere_light(), covered_light(),
-              outdoor_sky()):
+              outdoor_sky(), tv_screen()):
         s.extras = {"width": 128, "height": 128}
         print(s.write(args.out))
 

@@ -703,17 +703,6 @@ static void test_gbgi_far_offset_and_tiny_triangles(void **state)
     gb_scene_free(b);
 }
 
-/* relMSE of image b against image a (n pixels, 3 channels), ε = 1e-2 in the denominator. */
-static double rel_mse_between(const float *a, const float *b, int n)
-{
-    double e = 0.0;
-    for (int i = 0; i < 3 * n; i++) {
-        double d = (double)b[i] - a[i];
-        e += d * d / ((double)a[i] * a[i] + 1e-2);
-    }
-    return e / (3.0 * n);
-}
-
 /* Scale: radiance does not depend on a scene's units, so the Cornell box modelled in units
  * 1024× smaller (a 0.5 mm room) or larger (a 560 m one) renders the same image, pt and gbgi,
  * seed for seed (power-of-two scales keep every float product exact; measured relMSE 0 and
@@ -741,7 +730,9 @@ static void test_gbgi_any_scale_same_image(void **state)
             else
                 transform_scene(b, 1.0f, 64.0f);
             float *ib = render(b, &o, mode ? &g : NULL, NULL);
-            double r = rel_mse_between(ia, ib, 24 * 24), m = mean_of(ib, 24 * 24) / mean_of(ia, 24 * 24);
+            gb_metrics mt;
+            gb_metrics_compute(ib, ia, 24, 24, &mt);
+            double r = mt.relmse, m = mt.mean_ratio;
             printf("%s, %s: relMSE %.3g, mean ratio %.5f\n", mode ? "gbgi" : "pt",
                    k == 0 ? "scale 2^-10" : k == 1 ? "scale 2^10" : "moved by 64", r, m);
             assert_true(all_finite(ib, 24 * 24));

@@ -43,14 +43,7 @@ def many_lights():
 
 def metal_room(name, rough):
     s = M.Scene(name, "room of metal walls and floor of roughness %g, white ceiling and block" % rough)
-    s.room({"floor": s.material("mf", M.metal((0.8, 0.8, 0.8), rough)), "ceiling": s.material("mc", M.diffuse(M.WHITE)),
-            "back": s.material("mb", M.metal((0.9, 0.7, 0.5), rough)),
-            "left": s.material("ml", M.metal((0.9, 0.3, 0.3), rough)),
-            "right": s.material("mr", M.metal((0.3, 0.9, 0.3), rough))}, (0, 0, 0), (1, 1, 1))
-    s.light_quad("light", (0.5, 0.999, 0.5), 0.25, 0.25, (0, -1, 0), M.WARM, 17.0)
-    s.box(s.material("white", M.diffuse(M.WHITE)), (0.4, 0.25, 0.45), (0.3, 0.5, 0.3), 20)
-    s.look((0.5, 0.5, 2.3), (0.5, 0.5, 0.0), 36.0)
-    return s
+    return M.metal_walls_room(s, (rough,) * 4, ("mf", "mc", "mb", "ml", "mr", "white"))
 
 
 def bumpy_sphere_light():

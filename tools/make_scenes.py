@@ -419,16 +419,23 @@ def scene_corridor():
     return s
 
 
-def scene_metal_room():
-    s = Scene("metal_room", "room of rough metal walls and floor (roughness 0.3-0.5), white ceiling and block: glossy interreflection")
-    s.room({"floor": s.material("metal_floor", metal((0.8, 0.8, 0.8), 0.4)), "ceiling": s.material("white", diffuse(WHITE)),
-            "back": s.material("metal_back", metal((0.9, 0.7, 0.5), 0.3)),
-            "left": s.material("metal_left", metal((0.9, 0.3, 0.3), 0.5)),
-            "right": s.material("metal_right", metal((0.3, 0.9, 0.3), 0.5))}, (0, 0, 0), (1, 1, 1))
+def metal_walls_room(s, rough, names=("metal_floor", "white", "metal_back", "metal_left", "metal_right", "block")):
+    """A room whose floor and back, left, right walls are metal of roughness rough[0..3] (floor,
+    back, left, right) under a white ceiling, with the Cornell light and a white block."""
+    nf, nc, nb, nl, nr, nk = names
+    s.room({"floor": s.material(nf, metal((0.8, 0.8, 0.8), rough[0])), "ceiling": s.material(nc, diffuse(WHITE)),
+            "back": s.material(nb, metal((0.9, 0.7, 0.5), rough[1])),
+            "left": s.material(nl, metal((0.9, 0.3, 0.3), rough[2])),
+            "right": s.material(nr, metal((0.3, 0.9, 0.3), rough[3]))}, (0, 0, 0), (1, 1, 1))
     s.light_quad("light", (0.5, 0.999, 0.5), 0.25, 0.25, (0, -1, 0), WARM, 17.0)
-    s.box(s.material("block", diffuse(WHITE)), (0.4, 0.25, 0.45), (0.3, 0.5, 0.3), 20)
+    s.box(s.material(nk, diffuse(WHITE)), (0.4, 0.25, 0.45), (0.3, 0.5, 0.3), 20)
     s.look((0.5, 0.5, 2.3), (0.5, 0.5, 0.0), 36.0)
     return s
+
+
+def scene_metal_room():
+    s = Scene("metal_room", "room of rough metal walls and floor (roughness 0.3-0.5), white ceiling and block: glossy interreflection")
+    return metal_walls_room(s, (0.4, 0.3, 0.5, 0.5))
 
 
 def scene_spot():

@@ -211,10 +211,60 @@ static gb_scene *cornell(void)
     return s;
 }
 
+/* The ring around a voxel's 3×3×3 neighbourhood (gb_gbgi_ring_weight) where the light is
+ * smooth: a grey ground (albedo 0.5) under a uniform emissive dome (radiance 1, black base), so
+ * every ground pixel is exactly 0.5 (nothing else bounces: the ground sees only the dome) and
+ * the dome's light samples are wide ones, averaged with the bounce light. With the ring, the
+ * same records give a lower error against the exact image and the same mean (no bias where
+ * nothing varies). Measured at 32×32, 8 spp, two seeds: relMSE 3.2e-3 with the ring against
+ * 6.3e-3 without (0.51), means 0.5002 and 0.4998. */
+static void test_gbgi_ring_lowers_error_under_sky(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = gb_sb_new();
+    uint32_t ground = gb_sb_add_material(s, gb_sb_lambert(0.5f, 0.5f, 0.5f, 0, 0, 0, 0));
+    uint32_t sky = gb_sb_add_material(s, gb_sb_lambert(0, 0, 0, 1.0f, 1.0f, 1.0f, 0));
+    const float g0[3] = {-20, 0, -20}, g1[3] = {-20, 0, 20}, g2[3] = {20, 0, 20}, g3[3] = {20, 0, -20};
+    gb_sb_quad(s, g0, g1, g2, g3, ground);
+    const float c[3] = {0, 0, 0}, eye[3] = {0, 2, 6}, fwd[3] = {0, -0.7071068f, -0.7071068f}, up[3] = {0, 1, 0};
+    gb_sb_icosphere(s, c, 30.0f, 3, sky, 1, 0);
+    gb_sb_camera(s, eye, fwd, up, 0.6f);
+    gb_sb_finish(s);
+    const int w = 32, h = 32;
+    float *exact = malloc(sizeof(float) * 3 * w * h);
+    assert_non_null(exact);
+    for (int i = 0; i < 3 * w * h; i++)
+        exact[i] = 0.5f;
+    double err[2] = {0.0, 0.0}, mean[2] = {0.0, 0.0};
+    for (uint64_t seed = 1; seed <= 2; seed++)
+        for (int no_ring = 0; no_ring < 2; no_ring++) {
+            gb_render_opts o;
+            base_opts(&o, w, h, 8, 32, seed);
+            gb_gbgi_opts g;
+            gbgi_defaults(&g);
+            g.round_spp = 8;
+            g.no_ring = no_ring;
+            float *img = render(s, &o, &g, NULL);
+            assert_true(all_finite(img, w * h));
+            gb_metrics m;
+            gb_metrics_compute(img, exact, w, h, &m);
+            err[no_ring] += m.relmse;
+            mean[no_ring] += 0.5 * m.mean_a;
+            free(img);
+        }
+    printf("ground under a sky, 8 spp, two seeds: relMSE %.3g with the ring, %.3g without (%.2f); means %.4f %.4f "
+           "(exact 0.5)\n", err[0], err[1], err[0] / err[1], mean[0], mean[1]);
+    assert_true(err[0] < 0.7 * err[1]);
+    assert_true(fabs(mean[0] / 0.5 - 1.0) < 0.01);
+    free(exact);
+    gb_sb_free(s);
+}
+
 /* Lambertian Cornell box at 32×32: gbgi at 64 spp against pt at 64 spp, both against a
  * 1024-spp pt reference, summed over six seeds. "Well below" here means gbgi's relMSE is under
- * 0.4 of pt's (measured 0.27, host and device, since session 5's emission rays and neighbourhood
- * average of the indirect light; 0.41 before them, when the bound was a half). One seed is not
+ * 0.4 of pt's (measured 0.28 since session 11's ring, which spans a third of the box at this
+ * size; 0.24 before it; 0.27 after session 5's emission rays and neighbourhood average of the
+ * indirect light, 0.41 before them, when the bound was a half). One seed is not
  * enough: at low spp a single bright path that a voxel
  * shares moves gbgi's relMSE by 3× from seed to seed. */
 static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
@@ -892,6 +942,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_furnace_rho_099),
         cmocka_unit_test(test_gbgi_furnace_corrugated),
         cmocka_unit_test(test_gbgi_cornell_beats_pt_at_equal_spp),
+        cmocka_unit_test(test_gbgi_ring_lowers_error_under_sky),
         cmocka_unit_test(test_gbgi_camera_samples_lower_error),
         cmocka_unit_test(test_gbgi_split_gather_matches_exact),
         cmocka_unit_test(test_gbgi_tiny_voxels_match_pt_mean),

@@ -82,7 +82,8 @@ static const char usage_text[] =
     "  --out DIR             outputs: <scene>.json/.csv/.png, table.md, contact.png (default bench-converge)\n"
     "  --only LIST           comma-separated scene names to run\n"
     "gbgi options: --voxel-px P, --gather M, --near-specular A, --rr-depth N, --aa K, --emit-rays K,\n"
-    "              --voxel-filter F, --voxel-refine L, --sharp-indirect, --glossy-voxels, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n"
+    "              --voxel-filter F, --voxel-refine L, --sharp-indirect, --no-indirect-ring,\n"
+    "              --glossy-voxels, --round-spp N, --mem-budget BYTES, --progressive, --device SPEC, --graph-host (as in gbgi render)\n"
     "pt option:    --pt-emit-rays K (the pt runs' --emit-rays; default 1)\n";
 
 #define MAX_BUDGETS 24
@@ -165,7 +166,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
 {
     enum { O_REF = 256, O_SEEDS, O_BUDGETS, O_JSON, O_CSV, O_PLOT, O_SHEET, O_WIDTH, O_HEIGHT, O_DEPTH, O_THREADS,
            O_TIMECAP, O_FORCE, O_QUIET, O_MAKEREF, O_REFSPP, O_REFPARTS, O_REFSEED, O_SUITE, O_SCENES, O_REFS, O_OUT, O_ONLY,
-           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_EMIT, O_PT_EMIT, O_SHARP, O_GLOSSY, O_FILTER, O_REFINE };
+           O_VOXEL_PX, O_GATHER, O_NEAR, O_ROUND_SPP, O_MEM, O_PROGRESSIVE, O_DEVICE, O_GRAPH_HOST, O_RR_DEPTH, O_AA, O_EMIT, O_PT_EMIT, O_SHARP, O_NO_RING, O_GLOSSY, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"reference", required_argument, 0, O_REF},   {"seeds", required_argument, 0, O_SEEDS},
         {"budgets", required_argument, 0, O_BUDGETS}, {"json", required_argument, 0, O_JSON},
@@ -185,6 +186,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         {"device", required_argument, 0, O_DEVICE},   {"graph-host", no_argument, 0, O_GRAPH_HOST},
         {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
         {"pt-emit-rays", required_argument, 0, O_PT_EMIT}, {"sharp-indirect", no_argument, 0, O_SHARP},
+        {"no-indirect-ring", no_argument, 0, O_NO_RING},
         {"glossy-voxels", no_argument, 0, O_GLOSSY},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},                {0, 0, 0, 0}};
@@ -277,6 +279,7 @@ static gb_status parse_args(int argc, char **argv, bench_args *a)
         case O_RR_DEPTH:
         case O_AA:
         case O_SHARP:
+        case O_NO_RING:
         case O_GLOSSY:
         case O_FILTER:
         case O_REFINE:
@@ -750,10 +753,10 @@ static gb_status write_json(const char *path, const bench_result *r, const bench
     fprintf(f, ",\n  \"device\": ");
     gb_json_string(f, r->device);
     fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": %g, \"gather\": %u, \"near_specular\": %g, \"round_spp\": %u, "
-               "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"sharp_indirect\": %s, \"progressive\": %s, \"graph_host\": %s},\n",
+               "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"sharp_indirect\": %s, \"no_indirect_ring\": %s, \"progressive\": %s, \"graph_host\": %s},\n",
             a->g.voxel_px, a->g.gather, a->g.near_specular, a->g.round_spp, a->g.rr_depth, a->g.aa,
             a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? "true" : "false",
-            a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
+            a->g.no_ring ? "true" : "false", a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
     fprintf(f, "  \"runs\": {\n");
     json_points(f, "pt", r->pt, a->budgets, r->nb);
     fprintf(f, ",\n");
@@ -1298,9 +1301,9 @@ static gb_status suite_write(const bench_args *a, suite_acc *S, int final)
                 a->seeds);
         for (int i = 0; i < a->nbudgets; i++)
             fprintf(f, "%s%u", i ? "," : " ", a->budgets[i]);
-        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s%s%s.\n\n",
+        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s%s%s%s.\n\n",
                 a->g.voxel_px, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? " --sharp-indirect" : "",
-                a->g.glossy_voxels ? " --glossy-voxels" : "", a->g.progressive ? " --progressive" : "");
+                a->g.no_ring ? " --no-indirect-ring" : "", a->g.glossy_voxels ? " --glossy-voxels" : "", a->g.progressive ? " --progressive" : "");
         fprintf(f, "| scene | ratio @16 | ratio @64 | ratio @256 | gbgi bias²/MSE at equal time | notes |\n");
         fprintf(f, "|---|---|---|---|---|---|\n");
         for (int s = 0; s < S->count; s++)

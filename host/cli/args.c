@@ -97,6 +97,8 @@ int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opt
         g->exact_gather = 1;
     } else if (!strcmp(name, "sharp-indirect")) {
         g->sharp_indirect = 1;
+    } else if (!strcmp(name, "no-indirect-ring")) {
+        g->no_ring = 1;
     } else if (!strcmp(name, "glossy-voxels")) {
         g->glossy_voxels = 1;
     } else if (!strcmp(name, "voxel-refine")) {

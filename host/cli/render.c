@@ -58,6 +58,8 @@ static const char usage_text[] =
     "                         by default they continue the chain as near-specular ones do\n"
     "      --sharp-indirect   the indirect part of the irradiance vectors from the voxel alone, not its\n"
     "                         3x3x3 neighbourhood\n"
+    "      --no-indirect-ring that part from the 3x3x3 neighbourhood only: by default the ring of\n"
+    "                         voxels around it (5x5x5) joins where its light agrees within the noise\n"
     "      --voxel-filter F   irradiance at a pixel sample: tent (trilinear over the 8 voxels around it,\n"
     "                         default) or box (its own voxel's)\n"
     "      --voxel-refine L   a voxel whose records disagree about the light (lit on one side, dark\n"
@@ -85,7 +87,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -99,7 +101,8 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"resume", no_argument, 0, O_RESUME},    {"device", required_argument, 0, O_DEVICE},
         {"graph-host", no_argument, 0, O_GRAPH_HOST}, {"exact-gather", no_argument, 0, O_EXACT_GATHER},
         {"rr-depth", required_argument, 0, O_RR_DEPTH}, {"aa", required_argument, 0, O_AA}, {"emit-rays", required_argument, 0, O_EMIT},
-        {"sharp-indirect", no_argument, 0, O_SHARP}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
+        {"sharp-indirect", no_argument, 0, O_SHARP},
+        {"no-indirect-ring", no_argument, 0, O_NO_RING}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
@@ -181,6 +184,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_REFINE:
         case O_GRAPH_HOST:
         case O_SHARP:
+        case O_NO_RING:
         case O_GLOSSY:
         case O_EXACT_GATHER: {
             char msg[192];

@@ -28,6 +28,7 @@ typedef struct gb_gbgi_opts {
     int exact_gather;     /* Lambertian pixels gather sample by sample too (no irradiance vector) */
     int box_filter;       /* irradiance vectors of the sample's voxel alone (--voxel-filter box) */
     int sharp_indirect;   /* their indirect part from the voxel's own records, not its 3×3×3 neighbourhood */
+    int no_ring;          /* ... from the 3×3×3 neighbourhood without the ring around it (gb_gbgi_ring_weight) */
     uint32_t refine;      /* levels a voxel whose records disagree about the light is refined by */
 } gb_gbgi_opts;
 
@@ -92,6 +93,8 @@ typedef struct gb_graph {
     uint32_t *vox_recs;
     uint32_t *vox_mat;     /* per voxel: material id */
     float *vox_n;          /* 3 per voxel: mean shading normal (unit) */
+    float *vox_o;          /* per voxel: its surface's offset from the cell's centre along vox_n, in
+                            * cells (mean over its records: gb_gbgi_plane_offset) */
     float *vox_alb;        /* 3 per voxel: mean albedo of its records */
     uint32_t *vox_k;       /* per voxel: k (k×k direction bins; 1 = one bin) */
     uint32_t *node_off;    /* num_voxels+1 */

@@ -43,7 +43,7 @@ enum {
     B_POS, B_NOCT, B_WOOCT, B_MAT, B_ALB, B_WLOCT, B_LL, B_WBOCT, B_INVQB, B_EBTB, B_VOXALB,
     B_PWL, B_PLL, B_PWB, B_PIQB, B_PEBTB, B_PNODE, B_PEDGE, B_PN,
     B_FIRST, B_CHAIN, B_SBSDF,
-    B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXK, B_VOXNB, B_NODEOFF,
+    B_KEYS, B_RECVOX, B_VKEYS, B_VOXOFF, B_VOXRECS, B_VOXN, B_VOXO, B_VOXK, B_VOXNB, B_NODEOFF,
     B_RECNODE, B_EKEYS, B_RECEDGE, B_DEKEYS, B_ESRC, B_EOFF, B_ELIST, B_POSDST, B_POSWN, B_EDGEPOS, B_WOFF,
     B_NODEVOX, B_W, B_D, B_L, B_X, B_Y, B_PART, B_OUT, B_STATUS, B_G, B_GI, B_GS, B_GC, B_GE,
     B_QPOS, B_QNOCT, B_QWOOCT, B_QMAT, B_QKEYS, B_QVOX, B_ROCT, B_RCNT, B_RSPLIT, B_RSTAT, B_COUNT
@@ -491,13 +491,14 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     if ((st = gb_cl_csr_build(dev->graph, b[B_RECVOX], n, nv, b[B_VOXOFF], b[B_VOXRECS], NULL)))
         goto done;
-    if ((st = mk(dev, b, B_VOXN, 12 * (size_t)nv, NULL)) || (st = mk(dev, b, B_VOXALB, 12 * (size_t)nv, NULL)) || (st = mk(dev, b, B_VOXK, 4 * (size_t)nv, NULL)) ||
+    if ((st = mk(dev, b, B_VOXN, 12 * (size_t)nv, NULL)) || (st = mk(dev, b, B_VOXO, 4 * (size_t)nv, NULL)) ||
+        (st = mk(dev, b, B_VOXALB, 12 * (size_t)nv, NULL)) || (st = mk(dev, b, B_VOXK, 4 * (size_t)nv, NULL)) ||
         (st = mk(dev, b, B_VOXNB, 4 * ((size_t)nv + 1), NULL)) ||
         (st = mk(dev, b, B_NODEOFF, 4 * ((size_t)nv + 1), NULL)))
         goto done;
     a = (arg_list){dev->k[K_INFO], 0, CL_SUCCESS};
-    ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_ALB], b[B_VKEYS], dev->materials, b[B_VOXN], b[B_VOXALB], b[B_VOXK],
-         b[B_VOXNB]);
+    ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_ALB], b[B_POS], b[B_VKEYS], dev->materials, b[B_VOXN], b[B_VOXO],
+         b[B_VOXALB], b[B_VOXK], b[B_VOXNB]);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);
     if ((st = launch(dev, dev->k[K_INFO], nv, "gb_gbgi_voxel_info")))
@@ -680,7 +681,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
         goto done;
     uint32_t vmask = vh->capacity - 1u;
     a = (arg_list){dev->k[K_SMOOTH], 0, CL_SUCCESS};
-    ARGS(&a, b[B_GI], b[B_GC], b[B_GE], b[B_VKEYS], vh->table, vh->slot_ids, b[B_VOXN], b[B_GS]);
+    ARGS(&a, b[B_GI], b[B_GC], b[B_GE], b[B_VKEYS], vh->table, vh->slot_ids, b[B_VOXN], b[B_VOXO], b[B_GS]);
     arg(&a, sizeof vmask, &vmask);
     arg(&a, sizeof p, &p);
     GB_CL_TRY(a.err, st, done);

@@ -25,6 +25,7 @@ void gb_graph_free(gb_graph *g)
     gb_free(g->vox_recs);
     gb_free(g->vox_mat);
     gb_free(g->vox_n);
+    gb_free(g->vox_o);
     gb_free(g->vox_alb);
     gb_free(g->vox_k);
     gb_free(g->node_off);
@@ -228,10 +229,11 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
     gr->vox_count = gb_malloc_array(nv ? nv : 1, sizeof(uint32_t));
     gr->vox_mat = gb_malloc_array(nv ? nv : 1, sizeof(uint32_t));
     gr->vox_n = gb_malloc_array((size_t)(nv ? nv : 1) * 3, sizeof(float));
+    gr->vox_o = gb_malloc_array(nv ? nv : 1, sizeof(float));
     gr->vox_alb = gb_malloc_array((size_t)(nv ? nv : 1) * 3, sizeof(float));
     gr->vox_k = gb_malloc_array(nv ? nv : 1, sizeof(uint32_t));
     gr->node_off = gb_malloc_array((size_t)nv + 1, sizeof(uint32_t));
-    if (!gr->vox_count || !gr->vox_mat || !gr->vox_n || !gr->vox_alb || !gr->vox_k || !gr->node_off) {
+    if (!gr->vox_count || !gr->vox_mat || !gr->vox_n || !gr->vox_o || !gr->vox_alb || !gr->vox_k || !gr->node_off) {
         st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for %u voxels", nv);
         goto fail;
     }
@@ -253,6 +255,10 @@ gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi
         gr->vox_n[3 * v] = ns.x;
         gr->vox_n[3 * v + 1] = ns.y;
         gr->vox_n[3 * v + 2] = ns.z;
+        float o = 0.0f;
+        for (uint32_t k = a; k < b; k++)
+            o += gb_gbgi_plane_offset(&grid, vkeys[v], ld3(rec->pos, gr->vox_recs[k]), ns);
+        gr->vox_o[v] = o / (float)(b - a);
         gr->vox_count[v] = b - a;
         gr->vox_mat[v] = gb_voxel_key_material(vkeys[v]);
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], alb);
@@ -547,20 +553,52 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
     }
 }
 
+/* floats per voxel of the irradiance vectors g (irradiance_vectors, below) */
+#define GV 22
+/* per voxel: 9 sums in world directions, the record count, 3 sums of own cosines; then the
+ * emission continuations found, per channel 3 sums in world directions and 1 of own cosines;
+ * then the sum of squares of the records' own irradiance luminance (gb_gbgi_ring_weight) */
+#define GI 26
+
+/* Adds the ring around voxel v (the 5×5×5 block less the 3×3×3 one: the voxels that exist,
+ * share v's split flag and see the light alike) to v's neighbourhood sums s (GI floats), weighted
+ * by gb_gbgi_ring_weight; as gb_gbgi_smooth. */
+static void add_ring(float *s, const float *g, const float *gi, const vox_index *x, const gb_graph *gr,
+                     const float *lits, uint32_t v)
+{
+    float t[GI] = {0};
+    gb_vec3 n = ld3(gr->vox_n, v);
+    for (int c = 0; c < 125; c++) {
+        int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
+        if (!gb_gbgi_ring_offset(dx, dy, dz) || !gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
+            continue;
+        uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], dx, dy, dz));
+        if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] || !voxels_see_alike(gr, lits, v, u))
+            continue;
+        add_rotated(t, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
+        for (int k = 9; k < 13; k++)
+            t[k] += gi[GI * (size_t)u + k];
+        t[25] += gi[GI * (size_t)u + 25];
+    }
+    float w = gb_gbgi_ring_weight(s[9], gb_gbgi_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
+                                  gb_gbgi_luminance(gb_v3(t[10], t[11], t[12])), t[25]);
+    if (w > 0.0f) {
+        for (int k = 0; k < 13; k++)
+            s[k] += t[k] * w;
+        s[25] += t[25] * w;
+    }
+}
+
 /* Irradiance vectors of every voxel (common/gbgi.h): GV floats per voxel, the direct ones
  * g[GV·v + 3c + k] (light samples, ll: scaled by covered_light, of the voxel's own records),
  * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential):
  * continuations times L averaged over the records of its 3×3×3 neighbourhood that see the light
- * alike, each neighbour's turned into v's normal frame (x: the voxel index; its own alone with
- * GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found through refraction
+ * alike, and of the ring around it (add_ring; not with GB_GBGI_NO_RING), each neighbour's turned
+ * into v's normal frame (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found through refraction
  * (where GB_GBGI_CHAIN_MIN records found some), and g[GV·v + 21] = 1 for a mostly
  * diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
-#define GV 22
-/* per voxel: 9 sums in world directions, the record count, 3 sums of own cosines; then the
- * emission continuations found, per channel 3 sums in world directions and 1 of own cosines */
-#define GI 25
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,
                                  const vox_index *x, uint32_t flags, float **lits_out)
 {
@@ -578,7 +616,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
         gb_bsdf fb = material_bsdf(&sc->materials[gr->vox_mat[v]], ld3(gr->vox_alb, v));
         gb_vec3 nv = ld3(gr->vox_n, v);
         int split = gb_bsdf_mostly_diffuse(&fb);
-        float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0}, em_acc[12] = {0};
+        float acc[9] = {0}, ind_acc[9] = {0}, own_acc[3] = {0}, em_acc[12] = {0}, q2 = 0.0f;
         uint32_t lit = 0, chains = 0;
         for (uint32_t q = a; q < z; q++) {
             uint32_t i = gr->vox_recs[q];
@@ -594,9 +632,11 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             }
             gb_vec3 nr = gb_oct_decode(rec->n_oct[i]);
             float ww, wo = gb_gbgi_bounce_weights(&fb, split, nr, nv, wb, &ww);
+            gb_vec3 rown = gb_vec3_scale(ind, wo); /* this record's own irradiance (for q2) */
             if (rec->mat[i] & GB_REC_WIDE_LIGHT) { /* a wide light's sample: bounce light (as gb_gbgi_irradiance) */
                 float wwl, wol = gb_gbgi_bounce_weights(&fb, split, nr, nv, wl, &wwl);
                 const float lw[3] = {ll.x, ll.y, ll.z};
+                rown = gb_vec3_add(gb_vec3_scale(ll, wol), rown);
                 for (int c = 0; c < 3; c++) {
                     own_acc[c] += lw[c] * wol;
                     ind_acc[3 * c] += wl.x * lw[c] * wwl;
@@ -607,6 +647,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             }
             if (split)
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
+            float y = gb_gbgi_luminance(rown);
+            q2 += y * y;
             gb_vec3 ino = gb_vec3_scale(ind, wo), eo = gb_vec3_scale(em, wo);
             ind = gb_vec3_scale(ind, ww);
             em = gb_vec3_scale(em, ww);
@@ -647,6 +689,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             gi[GI * (size_t)v + 13 + k] = em_acc[k];
         g[GV * (size_t)v + 21] = split ? 1.0f : 0.0f;
         gi[GI * (size_t)v + 9] = (float)(z - a);
+        gi[GI * (size_t)v + 25] = q2;
         lits[v] = (float)lit;
     }
     for (uint32_t v = 0; v < gr->num_voxels; v++) {
@@ -656,6 +699,8 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 s[k] = gi[GI * (size_t)v + k];
         } else {
             for (int c = 0; c < 27; c++) {
+                if (!gb_gbgi_slab_cell(c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1, ld3(gr->vox_n, v), gr->vox_o[v]))
+                    continue;
                 uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
                 if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] ||
                     !voxels_see_alike(gr, lits, v, u))
@@ -663,7 +708,10 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 add_rotated(s, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
                 for (int k = 9; k < 13; k++)
                     s[k] += gi[GI * (size_t)u + k];
+                s[25] += gi[GI * (size_t)u + 25];
             }
+            if (!(flags & GB_GBGI_NO_RING))
+                add_ring(s, g, gi, x, gr, lits, v);
         }
         float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f, inv_own = 1.0f / gi[GI * (size_t)v + 9];
         gb_vec3 nv = ld3(gr->vox_n, v);

@@ -335,6 +335,8 @@ typedef struct gb_gbgi_params {
 #define GB_GBGI_BOX_FILTER 2u   /* irradiance vectors from the sample's own voxel only (no tent filter) */
 #define GB_GBGI_SHARP_INDIRECT 4u /* the indirect part of the irradiance vectors from the voxel alone
                                    * (no 3×3×3 neighbourhood: gb_gbgi_neighbour_key) */
+#define GB_GBGI_NO_RING 8u        /* ... from the 3×3×3 neighbourhood only, without the ring
+                                   * around it (gb_gbgi_ring_weight) */
 
 /* Key of the neighbour (dx, dy, dz) ∈ {−1, 0, 1}³ of voxel key k: the same level, normal bucket
  * and material (GB_KEY_EMPTY beyond the key's range). The irradiance vectors' indirect part
@@ -356,6 +358,55 @@ GB_FN int gb_gbgi_lit_agree(float nv, float lv, float nu, float lu)
     return n * d * d <= 6.63f * (nv * nu) * (l * (n - l));
 }
 
+/* Luminance (Rec. 709), the scalar that gb_gbgi_ring_weight tests. */
+GB_FN float gb_gbgi_luminance(gb_vec3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+
+/* The ring: the voxels at Chebyshev distance 2 around a voxel (the 5×5×5 block less the
+ * 3×3×3 one; same level, normal bucket, material and split flag, and lit alike) also lend it
+ * their indirect light where they agree with it: as Lepski's method (intersection of
+ * confidence intervals) widens a kernel estimate's window while the wider estimate stays
+ * within the noise of the narrower one. The test compares the mean of the records' own
+ * irradiance (luminance of each record's own-cosine weighted bounce light) over the ring,
+ * s_r/n_r, with the 3×3×3 one's, s_i/n_i, against their standard errors from the sums of
+ * squares q: weight 1 while the difference² is within GB_GBGI_RING_Z2 (z = 2) variances,
+ * falling linearly to 0 at twice that (a soft edge: a rounding difference between the host's
+ * float and the device's half-encoded records moves the weight a little, never 0 to 1).
+ * Consistent: the test's power grows with the records, so the ring is dropped where the light
+ * varies as soon as the samples can tell. Where light is smooth (ground under a sky, a
+ * corridor's walls) it cuts the variance of the bounce light by up to 2.8× (25 voxels of a
+ * plane against 9). */
+#define GB_GBGI_RING_Z2 4.0f
+GB_FN float gb_gbgi_ring_weight(float n_i, float s_i, float q_i, float n_r, float s_r, float q_r)
+{
+    if (!(n_r > 0.0f) || !(n_i > 0.0f))
+        return 0.0f;
+    float m_i = s_i / n_i, m_r = s_r / n_r;
+    float var = gb_fmaxf(q_i / n_i - m_i * m_i, 0.0f) / n_i + gb_fmaxf(q_r / n_r - m_r * m_r, 0.0f) / n_r;
+    float d2 = (m_r - m_i) * (m_r - m_i), t = GB_GBGI_RING_Z2 * var;
+    if (d2 <= t)
+        return 1.0f;
+    return d2 >= 2.0f * t ? 0.0f : 2.0f - d2 / t;
+}
+
+/* Whether the neighbour cell at offset (dx, dy, dz) can hold the voxel's surface: the plane of
+ * normal n (the voxel's mean normal) at offset o from the cell's centre along n, in cells (the
+ * mean over its records: gb_gbgi_plane_offset), crosses the cells whose centres lie within
+ * h = (|nx| + |ny| + |nz|)/2 of it, plus a quarter cell for curvature. The others are not
+ * looked up (gb_gbgi_smooth): on a wall, 9 of the 27 cells of the 3×3×3 block and 16 of the
+ * 98 of the ring, where 125 lookups cost 4× the 27 (PoCL). */
+GB_FN int gb_gbgi_slab_cell(int dx, int dy, int dz, gb_vec3 n, float o)
+{
+    float d = (float)dx * n.x + (float)dy * n.y + (float)dz * n.z - o;
+    return gb_fabsf(d) <= 0.5f * (gb_fabsf(n.x) + gb_fabsf(n.y) + gb_fabsf(n.z)) + 0.25f;
+}
+
+/* Whether offset (dx, dy, dz) is in the ring (Chebyshev distance 2, the 5×5×5 block less the
+ * 3×3×3 one). */
+GB_FN int gb_gbgi_ring_offset(int dx, int dy, int dz)
+{
+    return !(dx > -2 && dx < 2 && dy > -2 && dy < 2 && dz > -2 && dz < 2);
+}
+
 GB_FN gb_u64 gb_gbgi_neighbour_key(gb_u64 k, int dx, int dy, int dz)
 {
     return gb_voxel_key_pack(gb_voxel_key_ix(k) + dx, gb_voxel_key_iy(k) + dy, gb_voxel_key_iz(k) + dz,
@@ -366,6 +417,21 @@ GB_FN gb_u64 gb_gbgi_neighbour_key(gb_u64 k, int dx, int dy, int dz)
  * floor(c), its centre floor(c) + 0.5), refine levels finer than the camera distance asks for
  * (0: the voxel of DESIGN §4; a refined voxel of the disagreement test below is 2^-refine of
  * its size). Returns 0 when pos has no voxel (not finite, too far). */
+GB_FN void gb_gbgi_cell_coords(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 level, float *cx, float *cy, float *cz)
+{
+    float dx = pos.x - p->cam[0], dy = pos.y - p->cam[1], dz = pos.z - p->cam[2];
+    float inv_h = (1.0f / p->h0) * gb_pow2f(-(int)level);
+    /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
+    float scale = gb_pow2f((int)(GB_PACK_LEVEL_MAX - level));
+    float jx = p->jitter[0] * scale, jy = p->jitter[1] * scale, jz = p->jitter[2] * scale;
+    jx -= gb_floorf(jx);
+    jy -= gb_floorf(jy);
+    jz -= gb_floorf(jz);
+    *cx = dx * inv_h + jx;
+    *cy = dy * inv_h + jy;
+    *cz = dz * inv_h + jz;
+}
+
 GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine, gb_u32 *level_out, float *cx,
                              float *cy, float *cz)
 {
@@ -388,16 +454,7 @@ GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine
         level = (l <= GB_PACK_LEVEL_MAX && c * gb_pow2f(2 * (int)(l - 1u)) < t2) ? l : level;
     }
     level = level > refine ? level - refine : 0u;
-    float inv_h = (1.0f / p->h0) * gb_pow2f(-(int)level);
-    /* Jitter in cells at this level: the fractional part of the largest cell's offset. */
-    float scale = gb_pow2f((int)(GB_PACK_LEVEL_MAX - level));
-    float jx = p->jitter[0] * scale, jy = p->jitter[1] * scale, jz = p->jitter[2] * scale;
-    jx -= gb_floorf(jx);
-    jy -= gb_floorf(jy);
-    jz -= gb_floorf(jz);
-    *cx = dx * inv_h + jx;
-    *cy = dy * inv_h + jy;
-    *cz = dz * inv_h + jz;
+    gb_gbgi_cell_coords(p, pos, level, cx, cy, cz);
     *level_out = level;
     return gb_fabsf(*cx) < 1e9f && gb_fabsf(*cy) < 1e9f && gb_fabsf(*cz) < 1e9f;
 }
@@ -426,6 +483,16 @@ GB_FN gb_u64 gb_gbgi_voxel_key_refined(const gb_gbgi_params *p, gb_vec3 pos, gb_
 {
     gb_u32 octant;
     return gb_gbgi_voxel_key_octant(p, pos, n, material, refine, &octant);
+}
+
+/* One record's term of gb_gbgi_plane_offset: the offset of pos from the centre of voxel key's
+ * cell along n, in cells. */
+GB_FN float gb_gbgi_plane_offset(const gb_gbgi_params *p, gb_u64 key, gb_vec3 pos, gb_vec3 n)
+{
+    float cx, cy, cz;
+    gb_gbgi_cell_coords(p, pos, gb_voxel_key_level(key), &cx, &cy, &cz);
+    return (cx - (float)gb_voxel_key_ix(key) - 0.5f) * n.x + (cy - (float)gb_voxel_key_iy(key) - 0.5f) * n.y +
+           (cz - (float)gb_voxel_key_iz(key) - 0.5f) * n.z;
 }
 
 /* Voxel key of a point (DESIGN §4), GB_KEY_EMPTY when out of range. */

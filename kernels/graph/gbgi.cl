@@ -157,10 +157,10 @@ __kernel void gb_gbgi_refine_keys(const __global float *pos, const __global uint
  * the voxels' dense keys and the materials. Writes per voxel: the mean shading normal and the
  * mean albedo (summed in record order), k (k×k direction bins, common/gbgi.h) and nb = k². */
 __kernel void gb_gbgi_voxel_info(const __global uint *vox_off, const __global uint *vox_recs,
-                                 const __global uint *n_oct, const __global uint *albedo,
+                                 const __global uint *n_oct, const __global uint *albedo, const __global float *pos,
                                  const __global ulong *vkeys, const __global gb_material *materials,
-                                 __global float *vox_n, __global float *vox_alb, __global uint *vox_k,
-                                 __global uint *vox_nb, gb_gbgi_params p)
+                                 __global float *vox_n, __global float *vox_o, __global float *vox_alb,
+                                 __global uint *vox_k, __global uint *vox_nb, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -180,6 +180,10 @@ __kernel void gb_gbgi_voxel_info(const __global uint *vox_off, const __global ui
     vox_n[3 * v] = n.x;
     vox_n[3 * v + 1] = n.y;
     vox_n[3 * v + 2] = n.z;
+    float o = 0.0f;
+    for (uint q = a; q < b; q++)
+        o += gb_gbgi_plane_offset(&p, vkeys[v], ld3(pos, vox_recs[q]), n);
+    vox_o[v] = o / (float)(b - a);
     uint m = gb_voxel_key_material(vkeys[v]);
     uint k = 1u;
 #ifndef GB_LAMBERT_ONLY
@@ -447,6 +451,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gb_vec3 ir = gb_v3s(0.0f), ig = gb_v3s(0.0f), ib = gb_v3s(0.0f), own = gb_v3s(0.0f);
     gb_vec3 er = gb_v3s(0.0f), eg = gb_v3s(0.0f), eb = gb_v3s(0.0f), eown = gb_v3s(0.0f);
     uint lit = 0, chains = 0;
+    float q2 = 0.0f; /* Σ luminance² of the records' own irradiance (gb_gbgi_ring_weight) */
     for (uint q = a; q < z; q++) {
         gb_vec3 wl = gb_oct_decode(p_wl[q]), wb = gb_oct_decode(p_wb[q]);
         gb_vec3 ll = ld3(p_ll, q);
@@ -470,10 +475,12 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         /* World-direction weight ww and own-frame weight wo (the record's own cosine). */
         gb_vec3 nr = gb_oct_decode(p_n[q]);
         float ww, wo = gb_gbgi_bounce_weights(fbp, split, nr, nv, wb, &ww);
+        gb_vec3 rown = gb_vec3_scale(ind, wo); /* this record's own irradiance (for q2) */
         if (o & GB_OCT_WIDE) {
             /* A wide light's sample: bounce light (GB_GBGI_WIDE_PDF) from its direction wl. */
             float wwl, wol = gb_gbgi_bounce_weights(fbp, split, nr, nv, wl, &wwl);
             own = gb_vec3_add(own, gb_vec3_scale(ll, wol));
+            rown = gb_vec3_add(gb_vec3_scale(ll, wol), rown);
             ir = gb_vec3_add(ir, gb_vec3_scale(wl, ll.x * wwl));
             ig = gb_vec3_add(ig, gb_vec3_scale(wl, ll.y * wwl));
             ib = gb_vec3_add(ib, gb_vec3_scale(wl, ll.z * wwl));
@@ -484,6 +491,8 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
 #endif
         own = gb_vec3_add(own, gb_vec3_scale(ind, wo));
+        float y = gb_gbgi_luminance(rown);
+        q2 += y * y;
         eown = gb_vec3_add(eown, gb_vec3_scale(em, wo));
         ind = gb_vec3_scale(ind, ww);
         em = gb_vec3_scale(em, ww);
@@ -513,7 +522,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
     gi[3 * v] = (float4)(ir.x, ir.y, ir.z, (float)(z - a));
     gi[3 * v + 1] = (float4)(ig.x, ig.y, ig.z, split ? 1.0f : 0.0f);
     gi[3 * v + 2] = (float4)(ib.x, ib.y, ib.z, (float)lit);
-    gc[v] = (float4)(own.x, own.y, own.z, 0.0f);
+    gc[v] = (float4)(own.x, own.y, own.z, q2);
     ge[3 * v] = (float4)(er.x, er.y, er.z, eown.x);
     ge[3 * v + 1] = (float4)(eg.x, eg.y, eg.z, eown.y);
     ge[3 * v + 2] = (float4)(eb.x, eb.y, eb.z, eown.z);
@@ -545,7 +554,8 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
 
 /* The indirect irradiance vectors, once per voxel: the mean over the records of its 3×3×3
  * neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split flag and see the
- * light as it does (gb_gbgi_lit_agree), each weighing its record count, in a fixed order), each
+ * light as it does (gb_gbgi_lit_agree), each weighing its record count, in a fixed order) and,
+ * weighted by gb_gbgi_ring_weight, of the ring around it (unless GB_GBGI_NO_RING), each
  * neighbour's sums turned into the voxel's normal frame (gb_vec3_rotate_between), or of the
  * voxel alone with GB_GBGI_SHARP_INDIRECT; plus the voxel's own light found through refracting
  * chains (ge). They stay apart from the direct ones: the gather
@@ -556,7 +566,8 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
 __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *gc, const __global float4 *ge,
                              const __global ulong *vkeys,
                              const __global ulong *vtable, const __global uint *vslot_ids,
-                             const __global float *vox_n, __global float4 *gs, uint vmask, gb_gbgi_params p)
+                             const __global float *vox_n, const __global float *vox_o, __global float4 *gs,
+                             uint vmask, gb_gbgi_params p)
 {
     uint v = get_global_id(0);
     if (v >= p.num_voxels)
@@ -570,7 +581,11 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
         s1 = s0;
         s2 = s0;
         sc = s0;
+        gb_vec3 n = ld3(vox_n, v);
+        float o = vox_o[v];
         for (int c = 0; c < 27; c++) {
+            if (!gb_gbgi_slab_cell(c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1, n, o))
+                continue;
             ulong nk = gb_gbgi_neighbour_key(k, c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1);
             uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
             uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
@@ -580,6 +595,31 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
             s1 += rotated(gi[3 * u + 1], vox_n, u, v);
             s2 += rotated(gi[3 * u + 2], vox_n, u, v);
             sc += gc[u];
+        }
+        if (!(p.flags & GB_GBGI_NO_RING)) {
+            float4 t0 = (float4)(0.0f), t1 = t0, t2 = t0, tc = t0;
+            for (int c = 0; c < 125; c++) {
+                int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
+                if (!gb_gbgi_ring_offset(dx, dy, dz) || !gb_gbgi_slab_cell(dx, dy, dz, n, o))
+                    continue;
+                ulong nk = gb_gbgi_neighbour_key(k, dx, dy, dz);
+                uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
+                uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
+                if (u == GB_ID_NONE || gi[3 * u + 1].w != flag || !gb_gbgi_lit_agree(nv, lv, gi[3 * u].w, gi[3 * u + 2].w))
+                    continue;
+                t0 += rotated(gi[3 * u], vox_n, u, v);
+                t1 += rotated(gi[3 * u + 1], vox_n, u, v);
+                t2 += rotated(gi[3 * u + 2], vox_n, u, v);
+                tc += gc[u];
+            }
+            float w = gb_gbgi_ring_weight(s0.w, gb_gbgi_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
+                                          gb_gbgi_luminance(gb_v3(tc.x, tc.y, tc.z)), tc.w);
+            if (w > 0.0f) {
+                s0 += t0 * w;
+                s1 += t1 * w;
+                s2 += t2 * w;
+                sc += tc * w;
+            }
         }
         cnt = s0.w;
     }

@@ -560,9 +560,24 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
  * then the sum of squares of the records' own irradiance luminance (gb_gbgi_ring_weight) */
 #define GI 26
 
-/* Adds the ring around voxel v (the 5×5×5 block less the 3×3×3 one: the voxels that exist,
- * share v's split flag and see the light alike) to v's neighbourhood sums s (GI floats), weighted
- * by gb_gbgi_ring_weight; as gb_gbgi_smooth. */
+/* Adds the sums (GI floats) of neighbour (dx, dy, dz) of voxel v, turned into v's normal frame,
+ * to s where it exists, shares v's split flag and sees the light alike; as add_neighbour in
+ * gbgi.cl. */
+static void add_neighbour(float *s, const float *g, const float *gi, const vox_index *x, const gb_graph *gr,
+                          const float *lits, uint32_t v, int dx, int dy, int dz)
+{
+    uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], dx, dy, dz));
+    if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] || !voxels_see_alike(gr, lits, v, u))
+        return;
+    add_rotated(s, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
+    for (int k = 9; k < 13; k++)
+        s[k] += gi[GI * (size_t)u + k];
+    s[25] += gi[GI * (size_t)u + 25];
+}
+
+/* Adds the ring around voxel v (the 5×5×5 block less the 3×3×3 one, the cells its plane can
+ * cross: gb_gbgi_slab_cell) to v's neighbourhood sums s, weighted by gb_gbgi_ring_weight; as
+ * gb_gbgi_smooth. */
 static void add_ring(float *s, const float *g, const float *gi, const vox_index *x, const gb_graph *gr,
                      const float *lits, uint32_t v)
 {
@@ -570,15 +585,8 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
     gb_vec3 n = ld3(gr->vox_n, v);
     for (int c = 0; c < 125; c++) {
         int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
-        if (!gb_gbgi_ring_offset(dx, dy, dz) || !gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
-            continue;
-        uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], dx, dy, dz));
-        if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] || !voxels_see_alike(gr, lits, v, u))
-            continue;
-        add_rotated(t, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
-        for (int k = 9; k < 13; k++)
-            t[k] += gi[GI * (size_t)u + k];
-        t[25] += gi[GI * (size_t)u + 25];
+        if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
+            add_neighbour(t, g, gi, x, gr, lits, v, dx, dy, dz);
     }
     float w = gb_gbgi_ring_weight(s[9], gb_gbgi_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
                                   gb_gbgi_luminance(gb_v3(t[10], t[11], t[12])), t[25]);
@@ -699,16 +707,9 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                 s[k] = gi[GI * (size_t)v + k];
         } else {
             for (int c = 0; c < 27; c++) {
-                if (!gb_gbgi_slab_cell(c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1, ld3(gr->vox_n, v), gr->vox_o[v]))
-                    continue;
-                uint32_t u = vox_find(x, gb_gbgi_neighbour_key(gr->vox_key[v], c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1));
-                if (u == GB_ID_NONE || g[GV * (size_t)u + 21] != g[GV * (size_t)v + 21] ||
-                    !voxels_see_alike(gr, lits, v, u))
-                    continue;
-                add_rotated(s, &gi[GI * (size_t)u], 3, gr, u, v, 1.0f);
-                for (int k = 9; k < 13; k++)
-                    s[k] += gi[GI * (size_t)u + k];
-                s[25] += gi[GI * (size_t)u + 25];
+                int dx = c % 3 - 1, dy = (c / 3) % 3 - 1, dz = c / 9 - 1;
+                if (gb_gbgi_slab_cell(dx, dy, dz, ld3(gr->vox_n, v), gr->vox_o[v]))
+                    add_neighbour(s, g, gi, x, gr, lits, v, dx, dy, dz);
             }
             if (!(flags & GB_GBGI_NO_RING))
                 add_ring(s, g, gi, x, gr, lits, v);

@@ -552,6 +552,25 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
     return (float4)(r.x, r.y, r.z, x.w);
 }
 
+/* Adds the sums of neighbour (dx, dy, dz) of voxel v (key k; gb_gbgi_neighbour_key), turned into
+ * v's normal frame, to s0, s1, s2 (gi) and sc (gc) where it exists, shares v's split flag and
+ * sees the light as v does (gb_gbgi_lit_agree). */
+GB_FN void add_neighbour(const __global float4 *gi, const __global float4 *gc, const __global ulong *vtable,
+                         const __global uint *vslot_ids, uint vmask, const __global float *vox_n, ulong k, uint v,
+                         int dx, int dy, int dz, float4 *s0, float4 *s1, float4 *s2, float4 *sc)
+{
+    ulong nk = gb_gbgi_neighbour_key(k, dx, dy, dz);
+    uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
+    uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
+    if (u == GB_ID_NONE || gi[3 * u + 1].w != gi[3 * v + 1].w ||
+        !gb_gbgi_lit_agree(gi[3 * v].w, gi[3 * v + 2].w, gi[3 * u].w, gi[3 * u + 2].w))
+        return;
+    *s0 += rotated(gi[3 * u], vox_n, u, v);
+    *s1 += rotated(gi[3 * u + 1], vox_n, u, v);
+    *s2 += rotated(gi[3 * u + 2], vox_n, u, v);
+    *sc += gc[u];
+}
+
 /* The indirect irradiance vectors, once per voxel: the mean over the records of its 3×3×3
  * neighbourhood (gb_gbgi_neighbour_key; the voxels that exist, share its split flag and see the
  * light as it does (gb_gbgi_lit_agree), each weighing its record count, in a fixed order) and,
@@ -576,7 +595,6 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
     float cnt = s0.w;
     if (!(p.flags & GB_GBGI_SHARP_INDIRECT)) {
         ulong k = vkeys[v];
-        float flag = gi[3 * v + 1].w, nv = gi[3 * v].w, lv = gi[3 * v + 2].w;
         s0 = (float4)(0.0f);
         s1 = s0;
         s2 = s0;
@@ -584,33 +602,16 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
         gb_vec3 n = ld3(vox_n, v);
         float o = vox_o[v];
         for (int c = 0; c < 27; c++) {
-            if (!gb_gbgi_slab_cell(c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1, n, o))
-                continue;
-            ulong nk = gb_gbgi_neighbour_key(k, c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1);
-            uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
-            uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
-            if (u == GB_ID_NONE || gi[3 * u + 1].w != flag || !gb_gbgi_lit_agree(nv, lv, gi[3 * u].w, gi[3 * u + 2].w))
-                continue;
-            s0 += rotated(gi[3 * u], vox_n, u, v);
-            s1 += rotated(gi[3 * u + 1], vox_n, u, v);
-            s2 += rotated(gi[3 * u + 2], vox_n, u, v);
-            sc += gc[u];
+            int dx = c % 3 - 1, dy = (c / 3) % 3 - 1, dz = c / 9 - 1;
+            if (gb_gbgi_slab_cell(dx, dy, dz, n, o))
+                add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &s0, &s1, &s2, &sc);
         }
         if (!(p.flags & GB_GBGI_NO_RING)) {
             float4 t0 = (float4)(0.0f), t1 = t0, t2 = t0, tc = t0;
             for (int c = 0; c < 125; c++) {
                 int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
-                if (!gb_gbgi_ring_offset(dx, dy, dz) || !gb_gbgi_slab_cell(dx, dy, dz, n, o))
-                    continue;
-                ulong nk = gb_gbgi_neighbour_key(k, dx, dy, dz);
-                uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);
-                uint u = slot == GB_ID_NONE ? GB_ID_NONE : vslot_ids[slot];
-                if (u == GB_ID_NONE || gi[3 * u + 1].w != flag || !gb_gbgi_lit_agree(nv, lv, gi[3 * u].w, gi[3 * u + 2].w))
-                    continue;
-                t0 += rotated(gi[3 * u], vox_n, u, v);
-                t1 += rotated(gi[3 * u + 1], vox_n, u, v);
-                t2 += rotated(gi[3 * u + 2], vox_n, u, v);
-                tc += gc[u];
+                if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, o))
+                    add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &t0, &t1, &t2, &tc);
             }
             float w = gb_gbgi_ring_weight(s0.w, gb_gbgi_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
                                           gb_gbgi_luminance(gb_v3(tc.x, tc.y, tc.z)), tc.w);

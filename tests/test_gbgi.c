@@ -101,6 +101,16 @@ static int all_finite(const float *rgb, int n)
     return 1;
 }
 
+/* A gbgi render (options g, one round of o->spp) compared with ref: its metrics in *m. */
+static void gbgi_metrics(const gb_scene *s, const gb_render_opts *o, gb_gbgi_opts *g, const float *ref, gb_metrics *m)
+{
+    g->round_spp = o->spp;
+    float *img = render(s, o, g, NULL);
+    assert_true(all_finite(img, o->width * o->height));
+    gb_metrics_compute(img, ref, o->width, o->height, m);
+    free(img);
+}
+
 /* A corrugated sheet: ridges along y of period `period` whose faces slope at +20° and −20°,
  * the whole sheet turned 22.5° about y and 10° about x (so that both faces' normals fall in one
  * normal bucket of the voxel key, DESIGN §4) and centred at `c`; 2·half wide and high. */
@@ -242,15 +252,11 @@ static void test_gbgi_ring_lowers_error_under_sky(void **state)
             base_opts(&o, w, h, 8, 32, seed);
             gb_gbgi_opts g;
             gbgi_defaults(&g);
-            g.round_spp = 8;
             g.no_ring = no_ring;
-            float *img = render(s, &o, &g, NULL);
-            assert_true(all_finite(img, w * h));
             gb_metrics m;
-            gb_metrics_compute(img, exact, w, h, &m);
+            gbgi_metrics(s, &o, &g, exact, &m);
             err[no_ring] += m.relmse;
             mean[no_ring] += 0.5 * m.mean_a;
-            free(img);
         }
     printf("ground under a sky, 8 spp, two seeds: relMSE %.3g with the ring, %.3g without (%.2f); means %.4f %.4f "
            "(exact 0.5)\n", err[0], err[1], err[0] / err[1], mean[0], mean[1]);
@@ -533,13 +539,9 @@ static void test_gbgi_metal_room_below_pt(void **state)
         for (int voxelised = 0; voxelised < 2; voxelised++) {
             gb_gbgi_opts g;
             gbgi_defaults(&g);
-            g.round_spp = 64;
             g.glossy_voxels = voxelised;
-            float *gi = render(s, &o, &g, NULL);
-            assert_true(all_finite(gi, w * h));
-            gb_metrics_compute(gi, ref, w, h, &m);
+            gbgi_metrics(s, &o, &g, ref, &m);
             egi[voxelised] += m.relmse;
-            free(gi);
         }
     }
     printf("metal room 64 spp, two seeds: relMSE pt %.4f, gbgi %.4f (%.2f of pt), voxelised %.4f (%.2f)\n", ept,

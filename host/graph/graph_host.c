@@ -602,9 +602,9 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
  * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential):
  * continuations times L averaged over the records of its 3×3×3 neighbourhood that see the light
  * alike, and of the ring around it (add_ring; not with GB_GBGI_NO_RING), each neighbour's turned
- * into v's normal frame (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), plus the emission its own continuations found through refraction
- * (where GB_GBGI_CHAIN_MIN records found some), and g[GV·v + 21] = 1 for a mostly
- * diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
+ * into v's normal frame (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), plus
+ * the emission its own continuations found through refraction (where GB_GBGI_CHAIN_MIN records
+ * found some), and g[GV·v + 21] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,

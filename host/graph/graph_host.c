@@ -579,7 +579,7 @@ static void add_neighbour(float *s, const float *g, const float *gi, const vox_i
  * cross: gb_gbgi_slab_cell) to v's neighbourhood sums s, weighted by gb_gbgi_ring_weight; as
  * gb_gbgi_smooth. */
 static void add_ring(float *s, const float *g, const float *gi, const vox_index *x, const gb_graph *gr,
-                     const float *lits, uint32_t v)
+                     const float *lits, uint32_t v, float z2)
 {
     float t[GI] = {0};
     gb_vec3 n = ld3(gr->vox_n, v);
@@ -588,7 +588,7 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
         if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
             add_neighbour(t, g, gi, x, gr, lits, v, dx, dy, dz);
     }
-    float w = gb_gbgi_ring_weight(s[9], gb_gbgi_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
+    float w = gb_gbgi_ring_weight(z2, s[9], gb_gbgi_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
                                   gb_gbgi_luminance(gb_v3(t[10], t[11], t[12])), t[25]);
     if (w > 0.0f) {
         for (int k = 0; k < 13; k++)
@@ -608,7 +608,7 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
  * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,
-                                 const vox_index *x, uint32_t flags, float **lits_out)
+                                 const vox_index *x, uint32_t flags, float z2, float **lits_out)
 {
     float *g = gb_calloc((size_t)gr->num_voxels * GV + GV, sizeof(float));
     float *gi = gb_calloc((size_t)gr->num_voxels * GI + GI, sizeof(float));
@@ -712,7 +712,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
                     add_neighbour(s, g, gi, x, gr, lits, v, dx, dy, dz);
             }
             if (!(flags & GB_GBGI_NO_RING))
-                add_ring(s, g, gi, x, gr, lits, v);
+                add_ring(s, g, gi, x, gr, lits, v, z2);
         }
         float inv = s[9] > 0.0f ? 1.0f / s[9] : 0.0f, inv_own = 1.0f / gi[GI * (size_t)v + 9];
         gb_vec3 nv = ld3(gr->vox_n, v);
@@ -795,7 +795,7 @@ uint64_t gb_graph_gather_host(const gb_scene *sc, const gb_records *rec, const g
     float *lits = NULL;
     float *ll_own = covered_light(rec, gr);
     const float *ll = ll_own ? ll_own : rec->ll; /* out of memory: the light samples unscaled */
-    float *g = exact ? NULL : irradiance_vectors(sc, rec, ll, gr, &vx, grid.flags, &lits);
+    float *g = exact ? NULL : irradiance_vectors(sc, rec, ll, gr, &vx, grid.flags, grid.ring_z2, &lits);
     uint32_t *qv = have_index && qrec && qrec->count ? query_voxels(qrec, &vx, grid) : NULL;
     if (!exact && !g)
         exact = 1; /* out of memory for the vectors: the sample-by-sample gather needs none */

@@ -217,6 +217,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u) |
                      (g->sharp_indirect ? GB_GBGI_SHARP_INDIRECT : 0u) | (g->no_ring ? GB_GBGI_NO_RING : 0u);
         grid.refine = g->refine;
+        grid.ring_z2 = GB_GBGI_RING_Z2 / (g->progressive ? (float)(round + 1) : 1.0f);
         st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
                            &rs->nonfinite);
         ta = gb_time_now();

@@ -327,7 +327,7 @@ typedef struct gb_gbgi_params {
     gb_u32 flags;      /* row 5: GB_GBGI_* */
     gb_u32 aa;         /*        camera samples per path sample (gbgi --aa) */
     gb_u32 refine;     /*        levels a disagreeing voxel is refined by (gb_gbgi_refine_test; 0 = off) */
-    gb_u32 pad2;
+    float ring_z2;     /*        gb_gbgi_ring_weight's threshold (GB_GBGI_RING_Z2, / round with --progressive) */
 } gb_gbgi_params;      /* 96 bytes */
 
 /* gb_gbgi_params.flags */
@@ -368,21 +368,25 @@ GB_FN float gb_gbgi_luminance(gb_vec3 c) { return 0.2126f * c.x + 0.7152f * c.y 
  * within the noise of the narrower one. The test compares the mean of the records' own
  * irradiance (luminance of each record's own-cosine weighted bounce light) over the ring,
  * s_r/n_r, with the 3×3×3 one's, s_i/n_i, against their standard errors from the sums of
- * squares q: weight 1 while the difference² is within GB_GBGI_RING_Z2 (z = 2) variances,
+ * squares q: weight 1 while the difference² is within z2 = GB_GBGI_RING_Z2 (z = 2) variances,
  * falling linearly to 0 at twice that (a soft edge: a rounding difference between the host's
  * float and the device's half-encoded records moves the weight a little, never 0 to 1).
  * Consistent: the test's power grows with the records, so the ring is dropped where the light
  * varies as soon as the samples can tell. Where light is smooth (ground under a sky, a
  * corridor's walls) it cuts the variance of the bounce light by up to 2.8× (25 voxels of a
- * plane against 9). */
+ * plane against 9). With --progressive, round k (from 1) tests at z2 = GB_GBGI_RING_Z2 / k:
+ * each round's test has only its own records' power, so the bias it lets through (up to about
+ * z·σ of one round) must shrink like the average's noise, σ/√k, for the average to converge;
+ * at a fixed z2 thin_walls 96² (8 spp rounds) stalled at relMSE 1.9e-3 at 512 spp and 1.75e-3
+ * at 2048 (1.30e-3 at 512 without the ring). */
 #define GB_GBGI_RING_Z2 4.0f
-GB_FN float gb_gbgi_ring_weight(float n_i, float s_i, float q_i, float n_r, float s_r, float q_r)
+GB_FN float gb_gbgi_ring_weight(float z2, float n_i, float s_i, float q_i, float n_r, float s_r, float q_r)
 {
     if (!(n_r > 0.0f) || !(n_i > 0.0f))
         return 0.0f;
     float m_i = s_i / n_i, m_r = s_r / n_r;
     float var = gb_fmaxf(q_i / n_i - m_i * m_i, 0.0f) / n_i + gb_fmaxf(q_r / n_r - m_r * m_r, 0.0f) / n_r;
-    float d2 = (m_r - m_i) * (m_r - m_i), t = GB_GBGI_RING_Z2 * var;
+    float d2 = (m_r - m_i) * (m_r - m_i), t = z2 * var;
     if (d2 <= t)
         return 1.0f;
     return d2 >= 2.0f * t ? 0.0f : 2.0f - d2 / t;

@@ -613,7 +613,7 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
                 if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, o))
                     add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &t0, &t1, &t2, &tc);
             }
-            float w = gb_gbgi_ring_weight(s0.w, gb_gbgi_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
+            float w = gb_gbgi_ring_weight(p.ring_z2, s0.w, gb_gbgi_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
                                           gb_gbgi_luminance(gb_v3(tc.x, tc.y, tc.z)), tc.w);
             if (w > 0.0f) {
                 s0 += t0 * w;

@@ -21,7 +21,7 @@
     F(gb_gbgi_params, level_scale) F(gb_gbgi_params, num_records) F(gb_gbgi_params, num_edges)   \
     F(gb_gbgi_params, num_samples) F(gb_gbgi_params, num_materials) F(gb_gbgi_params, eb_scale)  \
     F(gb_gbgi_params, tb_scale) F(gb_gbgi_params, seed_hi) F(gb_gbgi_params, flags)              \
-    F(gb_gbgi_params, aa) F(gb_gbgi_params, refine) F(gb_gbgi_params, pad2)                                                \
+    F(gb_gbgi_params, aa) F(gb_gbgi_params, refine) F(gb_gbgi_params, ring_z2)                                                \
     S(gb_material) F(gb_material, base_color) F(gb_material, metallic) F(gb_material, emissive)  \
     F(gb_material, roughness) F(gb_material, specular_color) F(gb_material, specular)            \
     F(gb_material, transmission) F(gb_material, ior) F(gb_material, flags)                       \

@@ -588,8 +588,8 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
         if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
             add_neighbour(t, g, gi, x, gr, lits, v, dx, dy, dz);
     }
-    float w = gb_gbgi_ring_weight(z2, s[9], gb_gbgi_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
-                                  gb_gbgi_luminance(gb_v3(t[10], t[11], t[12])), t[25]);
+    float w = gb_gbgi_ring_weight(z2, s[9], gb_vec3_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],
+                                  gb_vec3_luminance(gb_v3(t[10], t[11], t[12])), t[25]);
     if (w > 0.0f) {
         for (int k = 0; k < 13; k++)
             s[k] += t[k] * w;
@@ -655,7 +655,7 @@ static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, cons
             }
             if (split)
                 ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
-            float y = gb_gbgi_luminance(rown);
+            float y = gb_vec3_luminance(rown);
             q2 += y * y;
             gb_vec3 ino = gb_vec3_scale(ind, wo), eo = gb_vec3_scale(em, wo);
             ind = gb_vec3_scale(ind, ww);

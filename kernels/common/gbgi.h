@@ -358,15 +358,12 @@ GB_FN int gb_gbgi_lit_agree(float nv, float lv, float nu, float lu)
     return n * d * d <= 6.63f * (nv * nu) * (l * (n - l));
 }
 
-/* Luminance (Rec. 709), the scalar that gb_gbgi_ring_weight tests. */
-GB_FN float gb_gbgi_luminance(gb_vec3 c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
-
 /* The ring: the voxels at Chebyshev distance 2 around a voxel (the 5×5×5 block less the
  * 3×3×3 one; same level, normal bucket, material and split flag, and lit alike) also lend it
  * their indirect light where they agree with it: as Lepski's method (intersection of
  * confidence intervals) widens a kernel estimate's window while the wider estimate stays
  * within the noise of the narrower one. The test compares the mean of the records' own
- * irradiance (luminance of each record's own-cosine weighted bounce light) over the ring,
+ * irradiance (gb_vec3_luminance of each record's own-cosine weighted bounce light) over the ring,
  * s_r/n_r, with the 3×3×3 one's, s_i/n_i, against their standard errors from the sums of
  * squares q: weight 1 while the difference² is within z2 = GB_GBGI_RING_Z2 (z = 2) variances,
  * falling linearly to 0 at twice that (a soft edge: a rounding difference between the host's
@@ -421,6 +418,8 @@ GB_FN gb_u64 gb_gbgi_neighbour_key(gb_u64 k, int dx, int dy, int dz)
  * floor(c), its centre floor(c) + 0.5), refine levels finer than the camera distance asks for
  * (0: the voxel of DESIGN §4; a refined voxel of the disagreement test below is 2^-refine of
  * its size). Returns 0 when pos has no voxel (not finite, too far). */
+/* The continuous cell coordinates of pos at `level` (the cell is their floor): camera-relative,
+ * in cells of h0·2^level, plus the round's jitter at that level; as gb_gbgi_voxel_cell. */
 GB_FN void gb_gbgi_cell_coords(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 level, float *cx, float *cy, float *cz)
 {
     float dx = pos.x - p->cam[0], dy = pos.y - p->cam[1], dz = pos.z - p->cam[2];

@@ -491,7 +491,7 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
             ll = gb_vec3_scale(ll, gb_irradiance_weight(&fb, gb_vec3_dot(nv, wl)));
 #endif
         own = gb_vec3_add(own, gb_vec3_scale(ind, wo));
-        float y = gb_gbgi_luminance(rown);
+        float y = gb_vec3_luminance(rown);
         q2 += y * y;
         eown = gb_vec3_add(eown, gb_vec3_scale(em, wo));
         ind = gb_vec3_scale(ind, ww);
@@ -613,8 +613,8 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
                 if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, o))
                     add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &t0, &t1, &t2, &tc);
             }
-            float w = gb_gbgi_ring_weight(p.ring_z2, s0.w, gb_gbgi_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
-                                          gb_gbgi_luminance(gb_v3(tc.x, tc.y, tc.z)), tc.w);
+            float w = gb_gbgi_ring_weight(p.ring_z2, s0.w, gb_vec3_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,
+                                          gb_vec3_luminance(gb_v3(tc.x, tc.y, tc.z)), tc.w);
             if (w > 0.0f) {
                 s0 += t0 * w;
                 s1 += t1 * w;

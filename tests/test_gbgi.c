@@ -621,6 +621,33 @@ static void test_gbgi_rounds_within_budget(void **state)
     gb_scene_free(s);
 }
 
+/* Round sizes (gb_gbgi_round_spp): what the budget holds, at most a 1 GiB working set unless
+ * that is under 16 spp, the rounds left split evenly. */
+static void test_gbgi_round_sizes(void **state)
+{
+    (void)state;
+    const double gib = 1073741824.0;
+    const uint64_t big = 64ull << 30;
+    /* The working set decides: 20 spp fit in 1 GiB, so 64 spp go as 4 rounds of 16. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 20.0, big, 0, 1), 16);
+    /* Without the even split: the 20 that fit. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 20.0, big, 0, 0), 20);
+    /* 63 spp left at 32 per GiB: two rounds, 32 and then 31. */
+    assert_int_equal(gb_gbgi_round_spp(63, gib / 32.0, big, 0, 1), 32);
+    assert_int_equal(gb_gbgi_round_spp(31, gib / 32.0, big, 0, 1), 31);
+    /* Everything fits in one round. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 100.0, big, 0, 1), 64);
+    /* Only 4 spp fit in 1 GiB: rounds stay at 16, since the budget holds them. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 4.0, big, 0, 1), 16);
+    /* ... unless the budget does not: 2 GiB holds 8. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 4.0, 2ull << 30, 0, 1), 8);
+    /* After a device OOM at 8 spp the round is at most the 4 known to fit. */
+    assert_int_equal(gb_gbgi_round_spp(64, gib / 4.0, big, 4, 1), 4);
+    /* A sample larger than the budget still makes progress; nothing left, nothing to do. */
+    assert_int_equal(gb_gbgi_round_spp(64, 4.0 * gib, 1ull << 30, 0, 1), 1);
+    assert_int_equal(gb_gbgi_round_spp(0, gib, big, 0, 1), 0);
+}
+
 /* A render stopped after round 2 and resumed from its checkpoint equals the uninterrupted one,
  * byte for byte. */
 static void test_gbgi_resume_equals_uninterrupted(void **state)
@@ -951,6 +978,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),
         cmocka_unit_test(test_gbgi_metal_room_below_pt),
+        cmocka_unit_test(test_gbgi_round_sizes),
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),
         cmocka_unit_test(test_gbgi_hard_cases),

@@ -49,6 +49,13 @@ typedef struct gb_gbgi_stats {
 enum { GB_STAGE_PASS1, GB_STAGE_UPLOAD, GB_STAGE_VOXELS, GB_STAGE_EDGES, GB_STAGE_CSR, GB_STAGE_TRANSFER,
        GB_STAGE_GATHER, GB_STAGE_FILM, GB_STAGE_COUNT };
 
+/* Samples per pixel of the next round, left to do, at bytes_per_spp (the larger of host and
+ * device bytes a round takes per sample per pixel): what the budget holds (and at most shrink,
+ * the largest round known to fit after a device OOM, unless 0), but no more than a 1 GiB
+ * working set unless that is under 16 spp (see round.c); with even, the rounds left are made
+ * as alike as they can be. At least 1 while left > 0. */
+uint32_t gb_gbgi_round_spp(uint32_t left, double bytes_per_spp, uint64_t budget, uint32_t shrink, int even);
+
 /* Renders with graph-based GI in rounds (DESIGN §1, §7) and adds every round to film. */
 gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_film *film,
                          gb_render_stats *rs, gb_gbgi_stats *gs);

@@ -234,11 +234,20 @@ static gb_status mk(gb_gbgi_device *dev, cl_mem *b, int i, size_t bytes, const v
         dev->pool[i] = NULL;
         return src ? gb_cl_buffer_write(dev->ctx, b[i], bytes, src) : GB_OK;
     }
-    gb_cl_buffer_release(dev->ctx, &dev->pool[i]); /* too small: give it back before growing */
+    /* Too small: give it back before growing, by an eighth more than asked, so that the rounds
+     * after (a few per cent apart in records) fit in it. Fresh memory costs page faults, which
+     * on PoCL (device memory is host memory) are dearer than a pass over the buffer. */
+    size_t alloc = bytes;
+    if (dev->pool[i]) {
+        gb_cl_buffer_release(dev->ctx, &dev->pool[i]);
+        if (bytes + bytes / 8u <= dev->ctx->info.max_alloc_bytes)
+            alloc = bytes + bytes / 8u;
+    }
     /* Huge pages for the round's buffers: written once per round, faulted in 2 MiB at a time. */
-    cl_mem_flags fl = CL_MEM_READ_WRITE | GB_CL_MEM_HUGE | (src ? CL_MEM_COPY_HOST_PTR : 0);
-    dev->size[i] = bytes;
-    return gb_cl_buffer_create(dev->ctx, fl, bytes, (void *)src, &b[i]);
+    cl_mem_flags fl = CL_MEM_READ_WRITE | GB_CL_MEM_HUGE | (src && alloc == bytes ? CL_MEM_COPY_HOST_PTR : 0);
+    dev->size[i] = alloc;
+    gb_status st = gb_cl_buffer_create(dev->ctx, fl, alloc, alloc == bytes ? (void *)src : NULL, &b[i]);
+    return st || !src || alloc == bytes ? st : gb_cl_buffer_write(dev->ctx, b[i], bytes, src);
 }
 
 /* offsets[0..n] = exclusive prefix sum of counts[0..n), so that offsets[n] is the total (read

@@ -33,6 +33,15 @@
  * normal, ω_o, material, key and voxel id (36; 48 with the lookup's temporaries). */
 #define GB_BYTES_PER_QUERY 76u
 #define GB_DEVICE_BYTES_PER_QUERY 48u
+/* A round's working set, unless the budget is smaller: the memory a round takes is touched
+ * fresh once (the pool keeps it for the rounds after), and fresh memory is dear: this 2-core
+ * VM faults it in at 0.6-1.4 GB/s against 9 GB/s for a second pass, so that at 256² and 64 spp
+ * one 63-spp round of 3.8 GB (device and host) took 15.6 s and two of 32 spp 6.6 s. Rounds
+ * stay at least GB_ROUND_MIN_SPP samples per pixel, since each round's graph shares only its
+ * own records: at 96² and 64 spp, 8-spp rounds raised relMSE by 9-28% on bleeding,
+ * large_dim_light and indirect_room, 16-spp rounds by 4-11%. */
+#define GB_ROUND_TARGET_BYTES (1ull << 30)
+#define GB_ROUND_MIN_SPP 16u
 
 void gb_gbgi_opts_default(gb_gbgi_opts *g)
 {
@@ -57,6 +66,29 @@ typedef struct checkpoint_blob {
 } checkpoint_blob;
 
 #define CHECKPOINT_MAGIC 0x67626732u /* "gbg2" */
+
+uint32_t gb_gbgi_round_spp(uint32_t left, double bytes_per_spp, uint64_t budget, uint32_t shrink, int even)
+{
+    if (left == 0u)
+        return 0u;
+    double fit = bytes_per_spp > 0.0 ? (double)budget / bytes_per_spp : (double)left;
+    double want = bytes_per_spp > 0.0 ? (double)GB_ROUND_TARGET_BYTES / bytes_per_spp : (double)left;
+    if (want < (double)GB_ROUND_MIN_SPP)
+        want = (double)GB_ROUND_MIN_SPP;
+    if (want < fit)
+        fit = want;
+    uint32_t spp = fit < 1.0 ? 1u : (fit > 65536.0 ? 65536u : (uint32_t)fit);
+    if (shrink && spp > shrink)
+        spp = shrink;
+    if (spp > left)
+        spp = left;
+    if (even) {
+        /* The rounds left as alike as they can be, so that the pool's buffers fit them all. */
+        uint32_t k = (left + spp - 1u) / spp;
+        spp = (left + k - 1u) / k;
+    }
+    return spp;
+}
 
 static uint64_t host_memory_bytes(void)
 {
@@ -188,14 +220,16 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         /* Records per sample vary from round to round (Russian roulette from --rr-depth makes
          * path lengths geometric; a 1-spp pilot of a small image measures them to a few per
          * cent): rounds are sized for 15% more than measured so that they stay in the budget. */
-        uint64_t fit = (uint64_t)((double)budget / (BYTES_PER_SAMPLE(1.15 * recs_per_sample) * (double)npx));
         int pilot = round == 0 && !g->round_spp;
         if (pilot && o->time_limit <= 0.0 &&
-            BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <= 0.5 * (double)budget)
+            BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <=
+                0.5 * fmin((double)budget, (double)GB_ROUND_TARGET_BYTES))
             pilot = 0;
         uint32_t spp_r = pilot ? 1u
                                : (g->round_spp ? g->round_spp
-                                               : (uint32_t)(fit < 1 ? 1 : (fit > 65536 ? 65536 : fit)));
+                                               : gb_gbgi_round_spp(total_spp - done,
+                                                                   BYTES_PER_SAMPLE(1.15 * recs_per_sample) * (double)npx,
+                                                                   budget, budget_shrink, o->time_limit <= 0.0));
         if (budget_shrink && spp_r > budget_shrink)
             spp_r = budget_shrink;
         if (spp_r > total_spp - done)

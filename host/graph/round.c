@@ -222,8 +222,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
          * cent): rounds are sized for 15% more than measured so that they stay in the budget. */
         int pilot = round == 0 && !g->round_spp;
         if (pilot && o->time_limit <= 0.0 &&
-            BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <=
-                0.5 * fmin((double)budget, (double)GB_ROUND_TARGET_BYTES))
+            BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <= 0.5 * (double)budget)
             pilot = 0;
         uint32_t spp_r = pilot ? 1u
                                : (g->round_spp ? g->round_spp

@@ -621,6 +621,26 @@ static void test_gbgi_rounds_within_budget(void **state)
     gb_scene_free(s);
 }
 
+/* The ring table (gb_gbgi_ring_cell) holds the 98 offsets at Chebyshev distance 2, each once,
+ * in the order of the 5×5×5 block (dx fastest), the order the ring's sums are taken in. */
+static void test_gbgi_ring_table(void **state)
+{
+    (void)state;
+    int i = 0;
+    for (int c = 0; c < 125; c++) {
+        int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
+        if (abs(dx) < 2 && abs(dy) < 2 && abs(dz) < 2)
+            continue;
+        assert_true(i < GB_GBGI_RING_CELLS);
+        int tx, ty, tz;
+        gb_gbgi_ring_cell(i++, &tx, &ty, &tz);
+        assert_int_equal(tx, dx);
+        assert_int_equal(ty, dy);
+        assert_int_equal(tz, dz);
+    }
+    assert_int_equal(i, GB_GBGI_RING_CELLS);
+}
+
 /* Round sizes (gb_gbgi_round_spp): what the budget holds, at most a 1 GiB working set unless
  * that is under 16 spp, the rounds left split evenly. */
 static void test_gbgi_round_sizes(void **state)
@@ -978,6 +998,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),
         cmocka_unit_test(test_gbgi_metal_room_below_pt),
+        cmocka_unit_test(test_gbgi_ring_table),
         cmocka_unit_test(test_gbgi_round_sizes),
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),

@@ -583,9 +583,10 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
 {
     float t[GI] = {0};
     gb_vec3 n = ld3(gr->vox_n, v);
-    for (int c = 0; c < 125; c++) {
-        int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
-        if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
+    for (int c = 0; c < GB_GBGI_RING_CELLS; c++) {
+        int dx, dy, dz;
+        gb_gbgi_ring_cell(c, &dx, &dy, &dz);
+        if (gb_gbgi_slab_cell(dx, dy, dz, n, gr->vox_o[v]))
             add_neighbour(t, g, gi, x, gr, lits, v, dx, dy, dz);
     }
     float w = gb_gbgi_ring_weight(z2, s[9], gb_vec3_luminance(gb_v3(s[10], s[11], s[12])), s[25], t[9],

@@ -401,11 +401,27 @@ GB_FN int gb_gbgi_slab_cell(int dx, int dy, int dz, gb_vec3 n, float o)
     return gb_fabsf(d) <= 0.5f * (gb_fabsf(n.x) + gb_fabsf(n.y) + gb_fabsf(n.z)) + 0.25f;
 }
 
-/* Whether offset (dx, dy, dz) is in the ring (Chebyshev distance 2, the 5×5×5 block less the
- * 3×3×3 one). */
-GB_FN int gb_gbgi_ring_offset(int dx, int dy, int dz)
+/* The ring: the offsets at Chebyshev distance 2, the 5×5×5 block less the 3×3×3 one, 98 cells
+ * in the order of the 5×5×5 block (dx fastest, then dy, then dz), each packed as (dx + 2) |
+ * (dy + 2) << 3 | (dz + 2) << 6 (gb_gbgi_ring_cell). A table rather than a test on each of
+ * the 125: the device kernel spends most of its ring time enumerating cells. */
+#define GB_GBGI_RING_CELLS 98
+GB_CONSTANT gb_u16 gb_gbgi_ring[GB_GBGI_RING_CELLS] = {
+    0, 1, 2, 3, 4, 8, 9, 10, 11, 12, 16, 17, 18, 19,
+    20, 24, 25, 26, 27, 28, 32, 33, 34, 35, 36, 64, 65, 66,
+    67, 68, 72, 76, 80, 84, 88, 92, 96, 97, 98, 99, 100, 128,
+    129, 130, 131, 132, 136, 140, 144, 148, 152, 156, 160, 161, 162, 163,
+    164, 192, 193, 194, 195, 196, 200, 204, 208, 212, 216, 220, 224, 225,
+    226, 227, 228, 256, 257, 258, 259, 260, 264, 265, 266, 267, 268, 272,
+    273, 274, 275, 276, 280, 281, 282, 283, 284, 288, 289, 290, 291, 292};
+
+/* Ring cell i (< GB_GBGI_RING_CELLS) as its offset. */
+GB_FN void gb_gbgi_ring_cell(int i, int *dx, int *dy, int *dz)
 {
-    return !(dx > -2 && dx < 2 && dy > -2 && dy < 2 && dz > -2 && dz < 2);
+    int c = (int)gb_gbgi_ring[i];
+    *dx = (c & 7) - 2;
+    *dy = ((c >> 3) & 7) - 2;
+    *dz = (c >> 6) - 2;
 }
 
 GB_FN gb_u64 gb_gbgi_neighbour_key(gb_u64 k, int dx, int dy, int dz)

@@ -608,9 +608,10 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
         }
         if (!(p.flags & GB_GBGI_NO_RING)) {
             float4 t0 = (float4)(0.0f), t1 = t0, t2 = t0, tc = t0;
-            for (int c = 0; c < 125; c++) {
-                int dx = c % 5 - 2, dy = (c / 5) % 5 - 2, dz = c / 25 - 2;
-                if (gb_gbgi_ring_offset(dx, dy, dz) && gb_gbgi_slab_cell(dx, dy, dz, n, o))
+            for (int c = 0; c < GB_GBGI_RING_CELLS; c++) {
+                int dx, dy, dz;
+                gb_gbgi_ring_cell(c, &dx, &dy, &dz);
+                if (gb_gbgi_slab_cell(dx, dy, dz, n, o))
                     add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &t0, &t1, &t2, &tc);
             }
             float w = gb_gbgi_ring_weight(p.ring_z2, s0.w, gb_vec3_luminance(gb_v3(sc.x, sc.y, sc.z)), sc.w, t0.w,

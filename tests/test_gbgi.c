@@ -621,6 +621,7 @@ static void test_gbgi_rounds_within_budget(void **state)
     gb_scene_free(s);
 }
 
+#ifndef GB_TEST_DEVICE
 /* The ring table (gb_gbgi_ring_cell) holds the 98 offsets at Chebyshev distance 2, each once,
  * in the order of the 5×5×5 block (dx fastest), the order the ring's sums are taken in. */
 static void test_gbgi_ring_table(void **state)
@@ -667,6 +668,7 @@ static void test_gbgi_round_sizes(void **state)
     assert_int_equal(gb_gbgi_round_spp(64, 4.0 * gib, 1ull << 30, 0, 1), 1);
     assert_int_equal(gb_gbgi_round_spp(0, gib, big, 0, 1), 0);
 }
+#endif
 
 /* A render stopped after round 2 and resumed from its checkpoint equals the uninterrupted one,
  * byte for byte. */
@@ -998,8 +1000,10 @@ int main(void)
         cmocka_unit_test(test_gbgi_deterministic_across_threads),
         cmocka_unit_test(test_gbgi_specular_scene_close_to_pt),
         cmocka_unit_test(test_gbgi_metal_room_below_pt),
+#ifndef GB_TEST_DEVICE /* host-only rules: once, in the cpu binary */
         cmocka_unit_test(test_gbgi_ring_table),
         cmocka_unit_test(test_gbgi_round_sizes),
+#endif
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),
         cmocka_unit_test(test_gbgi_hard_cases),

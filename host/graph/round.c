@@ -36,7 +36,8 @@
 /* A round's working set, unless the budget is smaller: the memory a round takes is touched
  * fresh once (the pool keeps it for the rounds after), and fresh memory is dear: this 2-core
  * VM faults it in at 0.6-1.4 GB/s against 9 GB/s for a second pass, so that at 256² and 64 spp
- * one 63-spp round of 3.8 GB (device and host) took 15.6 s and two of 32 spp 6.6 s. Rounds
+ * bleeding's one 63-spp round of 3.8 GB (device and host) took 9.5-10.2 s, four of 16 spp
+ * 6.0-6.9 s at the same relMSE. Rounds
  * stay at least GB_ROUND_MIN_SPP samples per pixel, since each round's graph shares only its
  * own records: at 96² and 64 spp, 8-spp rounds raised relMSE by 9-28% on bleeding,
  * large_dim_light and indirect_room, 16-spp rounds by 4-11%. */

@@ -404,7 +404,7 @@ GB_FN int gb_gbgi_slab_cell(int dx, int dy, int dz, gb_vec3 n, float o)
 /* The ring: the offsets at Chebyshev distance 2, the 5×5×5 block less the 3×3×3 one, 98 cells
  * in the order of the 5×5×5 block (dx fastest, then dy, then dz), each packed as (dx + 2) |
  * (dy + 2) << 3 | (dz + 2) << 6 (gb_gbgi_ring_cell). A table rather than a test on each of
- * the 125: the device kernel spends most of its ring time enumerating cells. */
+ * the 125: a third of gb_gbgi_smooth went to enumerating and rejecting cells (perf annotate). */
 #define GB_GBGI_RING_CELLS 98
 GB_CONSTANT gb_u16 gb_gbgi_ring[GB_GBGI_RING_CELLS] = {
     0, 1, 2, 3, 4, 8, 9, 10, 11, 12, 16, 17, 18, 19,

@@ -14,6 +14,14 @@
 
 #define GB_DEVICE 1
 #define GB_FN static inline
+/* A helper the compiler must inline: PoCL's clang kept gbgi.cl's add_neighbour, called from two
+ * loops, out of line, its accumulators passed through memory (27% of a render's samples in
+ * perf at 512², 1 spp); inlined, gb_gbgi_smooth is ~12% faster. Other compilers decide. */
+#if defined(__clang__)
+#define GB_FN_INLINE static inline __attribute__((always_inline))
+#else
+#define GB_FN_INLINE static inline
+#endif
 #define GB_GLOBAL __global
 #define GB_CONSTANT __constant
 typedef uint gb_u32;
@@ -47,6 +55,7 @@ typedef ushort gb_u16;
 
 #define GB_DEVICE 0
 #define GB_FN static inline
+#define GB_FN_INLINE static inline
 #define GB_GLOBAL
 #define GB_CONSTANT static const
 typedef uint32_t gb_u32;

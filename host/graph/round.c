@@ -214,7 +214,9 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         double el = gb_time_now() - t0;
         if (o->time_limit > 0.0 && el >= o->time_limit)
             break;
-        /* Round size: what the budget holds. The first round is a 1-spp pilot that measures
+        /* Round size: gb_gbgi_round_spp (what the budget holds, at most a working set of
+         * GB_ROUND_TARGET_BYTES; budget_shrink after a device OOM, which only default-sized
+         * rounds retry), or --round-spp. The first round is a 1-spp pilot that measures
          * the records per sample (DESIGN §7), unless the whole render fits in half the budget
          * even at 16 records per sample (4× the usual): then the pilot's fixed cost (a round's
          * launches and transfers) buys nothing. With --time the pilot also measures speed. */
@@ -230,9 +232,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
                                                : gb_gbgi_round_spp(total_spp - done,
                                                                    BYTES_PER_SAMPLE(1.15 * recs_per_sample) * (double)npx,
                                                                    budget, budget_shrink, o->time_limit <= 0.0));
-        if (budget_shrink && spp_r > budget_shrink)
-            spp_r = budget_shrink;
-        if (spp_r > total_spp - done)
+        if (spp_r > total_spp - done) /* an explicit --round-spp larger than what is left */
             spp_r = total_spp - done;
         if (o->time_limit > 0.0 && per_spp > 0.0) {
             double left = o->time_limit - el;

@@ -668,6 +668,23 @@ static void test_gbgi_round_sizes(void **state)
     assert_int_equal(gb_gbgi_round_spp(64, 4.0 * gib, 1ull << 30, 0, 1), 1);
     assert_int_equal(gb_gbgi_round_spp(0, gib, big, 0, 1), 0);
 }
+
+/* The ring test's threshold: the full GB_GBGI_RING_Z2 while a round holds the whole render or
+ * the render is still within its first 64 spp; then the round's share of the samples so far
+ * (a round of 64 that brings the render to 256 spp tests at a quarter of it), and a round
+ * smaller than 64 counts as 64. */
+static void test_gbgi_ring_threshold(void **state)
+{
+    (void)state;
+    assert_true(gb_gbgi_ring_z2(1024, 1024) == GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(1, 1) == GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(16, 48) == GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(63, 64) == GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(64, 256) == 0.25f * GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(16, 256) == 0.25f * GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(128, 512) == 0.25f * GB_GBGI_RING_Z2);
+    assert_true(gb_gbgi_ring_z2(68, 1024) < gb_gbgi_ring_z2(68, 512));
+}
 #endif
 
 /* A render stopped after round 2 and resumed from its checkpoint equals the uninterrupted one,
@@ -1003,6 +1020,7 @@ int main(void)
 #ifndef GB_TEST_DEVICE /* host-only rules: once, in the cpu binary */
         cmocka_unit_test(test_gbgi_ring_table),
         cmocka_unit_test(test_gbgi_round_sizes),
+        cmocka_unit_test(test_gbgi_ring_threshold),
 #endif
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),

@@ -56,6 +56,11 @@ enum { GB_STAGE_PASS1, GB_STAGE_UPLOAD, GB_STAGE_VOXELS, GB_STAGE_EDGES, GB_STAG
  * as alike as they can be. At least 1 while left > 0. */
 uint32_t gb_gbgi_round_spp(uint32_t left, double bytes_per_spp, uint64_t budget, uint32_t shrink, int even);
 
+/* The ring test's threshold (gb_gbgi_ring_weight) for a round of round_spp samples per pixel
+ * that brings the render to total_spp: GB_GBGI_RING_Z2 while the round holds all of them (or
+ * at least the first 64), else shrunk by round_spp / total_spp (see round.c). */
+float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp);
+
 /* Renders with graph-based GI in rounds (DESIGN §1, §7) and adds every round to film. */
 gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_film *film,
                          gb_render_stats *rs, gb_gbgi_stats *gs);

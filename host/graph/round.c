@@ -43,6 +43,22 @@
  * large_dim_light and indirect_room, 16-spp rounds by 4-11%. */
 #define GB_ROUND_TARGET_BYTES (1ull << 30)
 #define GB_ROUND_MIN_SPP 16u
+#define GB_RING_BASE_SPP 64u
+
+/* The ring's test (gb_gbgi_ring_weight) has only its own round's records: a render of many
+ * rounds at a fixed threshold lets each round through the same bias, about z·σ of one round,
+ * and the average of the rounds keeps it while its noise falls. So once a render goes past
+ * GB_RING_BASE_SPP (64, the largest render the defaults were tuned on) the threshold falls with
+ * the round's share of the samples so far, z² ∝ round_spp / total_spp, and the bias it lets
+ * through falls as the average's noise does (σ/√k after k alike rounds, as --progressive's
+ * z²/k). A render in one round, or within its first 64 spp, is as before. Held-out 128², 1024
+ * spp against 8192-spp references (one seed): stairs 5.91e-4 → 5.27e-4, two_rooms 4.26e-5 →
+ * 3.84e-5, outdoor_sky 3.91e-5 → 3.99e-5; 256 spp (three seeds): −5%, −3%, +5%. */
+float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp)
+{
+    uint64_t r = round_spp > GB_RING_BASE_SPP ? round_spp : GB_RING_BASE_SPP;
+    return r >= total_spp ? GB_GBGI_RING_Z2 : GB_GBGI_RING_Z2 * (float)((double)r / (double)total_spp);
+}
 
 void gb_gbgi_opts_default(gb_gbgi_opts *g)
 {
@@ -251,7 +267,8 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u) |
                      (g->sharp_indirect ? GB_GBGI_SHARP_INDIRECT : 0u) | (g->no_ring ? GB_GBGI_NO_RING : 0u);
         grid.refine = g->refine;
-        grid.ring_z2 = GB_GBGI_RING_Z2 / (g->progressive ? (float)(round + 1) : 1.0f);
+        grid.ring_z2 = g->progressive ? GB_GBGI_RING_Z2 / (float)(round + 1)
+                                      : gb_gbgi_ring_z2(spp_r, done + spp_r);
         st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
                            &rs->nonfinite);
         ta = gb_time_now();

@@ -685,6 +685,19 @@ static void test_gbgi_ring_threshold(void **state)
     assert_true(gb_gbgi_ring_z2(128, 512) == 0.25f * GB_GBGI_RING_Z2);
     assert_true(gb_gbgi_ring_z2(68, 1024) < gb_gbgi_ring_z2(68, 512));
 }
+
+/* The default voxel scale: 4 px at 1 spp, falling as spp^(-1/6) to 2 px at 64 spp, 2 px beyond. */
+static void test_gbgi_auto_voxel_scale(void **state)
+{
+    (void)state;
+    assert_float_equal(gb_gbgi_auto_voxel_px(1), 4.0f, 1e-5f);
+    assert_float_equal(gb_gbgi_auto_voxel_px(0), 4.0f, 1e-5f);
+    assert_float_equal(gb_gbgi_auto_voxel_px(64), 2.0f, 0.0f);
+    assert_float_equal(gb_gbgi_auto_voxel_px(4096), 2.0f, 0.0f);
+    assert_float_equal(gb_gbgi_auto_voxel_px(8), 2.0f * sqrtf(2.0f), 1e-5f);
+    for (uint64_t n = 1; n < 64; n++)
+        assert_true(gb_gbgi_auto_voxel_px(n + 1) < gb_gbgi_auto_voxel_px(n));
+}
 #endif
 
 /* A render stopped after round 2 and resumed from its checkpoint equals the uninterrupted one,
@@ -1021,6 +1034,7 @@ int main(void)
         cmocka_unit_test(test_gbgi_ring_table),
         cmocka_unit_test(test_gbgi_round_sizes),
         cmocka_unit_test(test_gbgi_ring_threshold),
+        cmocka_unit_test(test_gbgi_auto_voxel_scale),
 #endif
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),

@@ -752,9 +752,13 @@ static gb_status write_json(const char *path, const bench_result *r, const bench
     json_num(f, r->build_warm);
     fprintf(f, ",\n  \"device\": ");
     gb_json_string(f, r->device);
-    fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": %g, \"gather\": %u, \"near_specular\": %g, \"round_spp\": %u, "
+    if (a->g.voxel_px > 0.0f)
+        fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": %g", a->g.voxel_px);
+    else
+        fprintf(f, ",\n  \"gbgi_options\": {\"voxel_px\": \"auto\"");
+    fprintf(f, ", \"gather\": %u, \"near_specular\": %g, \"round_spp\": %u, "
                "\"rr_depth\": %u, \"aa\": %u, \"emit_rays\": %u, \"voxel_filter\": \"%s\", \"voxel_refine\": %u, \"sharp_indirect\": %s, \"no_indirect_ring\": %s, \"progressive\": %s, \"graph_host\": %s},\n",
-            a->g.voxel_px, a->g.gather, a->g.near_specular, a->g.round_spp, a->g.rr_depth, a->g.aa,
+            a->g.gather, a->g.near_specular, a->g.round_spp, a->g.rr_depth, a->g.aa,
             a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? "true" : "false",
             a->g.no_ring ? "true" : "false", a->g.progressive ? "true" : "false", a->g.host_only ? "true" : "false");
     fprintf(f, "  \"runs\": {\n");
@@ -1301,8 +1305,11 @@ static gb_status suite_write(const bench_args *a, suite_acc *S, int final)
                 a->seeds);
         for (int i = 0; i < a->nbudgets; i++)
             fprintf(f, "%s%u", i ? "," : " ", a->budgets[i]);
-        fprintf(f, " spp; gbgi --voxel-px %g --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s%s%s%s.\n\n",
-                a->g.voxel_px, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? " --sharp-indirect" : "",
+        char vpx[32] = "auto";
+        if (a->g.voxel_px > 0.0f)
+            snprintf(vpx, sizeof vpx, "%g", a->g.voxel_px);
+        fprintf(f, " spp; gbgi --voxel-px %s --gather %u --emit-rays %u --voxel-filter %s --voxel-refine %u%s%s%s%s.\n\n",
+                vpx, a->g.gather, a->emit_rays ? (unsigned)a->emit_rays : GB_GBGI_EMIT_RAYS, a->g.box_filter ? "box" : "tent", a->g.refine, a->g.sharp_indirect ? " --sharp-indirect" : "",
                 a->g.no_ring ? " --no-indirect-ring" : "", a->g.glossy_voxels ? " --glossy-voxels" : "", a->g.progressive ? " --progressive" : "");
         fprintf(f, "| scene | ratio @16 | ratio @64 | ratio @256 | gbgi bias²/MSE at equal time | notes |\n");
         fprintf(f, "|---|---|---|---|---|---|\n");

@@ -12,7 +12,8 @@
 
 /* gbgi options on top of gb_render_opts (DESIGN §4–§7). */
 typedef struct gb_gbgi_opts {
-    float voxel_px;       /* a voxel covers about this many pixels at its camera distance */
+    float voxel_px;       /* a voxel covers about this many pixels at its camera distance
+                           * (0: gb_gbgi_auto_voxel_px of the render's spp) */
     uint32_t gather;      /* M: at most this many voxel samples per pixel sample (0 = all) */
     float near_specular;  /* GGX α below which a vertex continues the chain, unvoxelised */
     int glossy_voxels;    /* voxelise mostly glossy vertices too (else they continue the chain) */
@@ -60,6 +61,10 @@ uint32_t gb_gbgi_round_spp(uint32_t left, double bytes_per_spp, uint64_t budget,
  * that brings the render to total_spp: GB_GBGI_RING_Z2 while the round holds all of them (or
  * at least the first 64), else shrunk by round_spp / total_spp (see round.c). */
 float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp);
+
+/* The default voxel scale (pixels) of a render of spp samples per pixel: 2 from 64 spp on, and
+ * 2·(64/spp)^(1/6) below, 4 at 1 spp (see round.c). */
+float gb_gbgi_auto_voxel_px(uint64_t spp);
 
 /* Renders with graph-based GI in rounds (DESIGN §1, §7) and adds every round to film. */
 gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_film *film,

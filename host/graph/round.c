@@ -54,6 +54,23 @@
  * z²/k). A render in one round, or within its first 64 spp, is as before. Held-out 128², 1024
  * spp against 8192-spp references (one seed): stairs 5.91e-4 → 5.27e-4, two_rooms 4.26e-5 →
  * 3.84e-5, outdoor_sky 3.91e-5 → 3.99e-5; 256 spp (three seeds): −5%, −3%, +5%. */
+/* The default voxel scale shrinks with the samples a render shares, as a kernel estimate's
+ * bandwidth does (h ∝ N^(-1/6), progressive photon mapping's rate), from 4 px at 1 spp to
+ * the tuned 2 px at 64 spp, and stays at 2 px beyond (1024 spp at 128², one seed against
+ * 8192-spp references: 1.4 px was +30% relMSE on outdoor_sky, −18% on two_rooms, 0 on
+ * stairs). A voxel's variance falls with its records, about px² × spp, and its bias grows
+ * with its size, so small renders are better served by larger voxels: the fixed
+ * `--voxel-px 2` against this rule, `bench converge` at 1-64 spp, two seeds, equal-error time
+ * ratios at pt's 16-/64-/256-spp error: held-out sixteen at 128² 0.42/0.25/0.28 → 0.36/0.23/
+ * 0.28, the suite at 96² 0.55/0.25/0.19 → 0.46/0.21/0.18, bias shares 0.07 → 0.07 and 0.13
+ * → 0.15 (a fixed 3 px: 0.40/0.23/0.24 and 0.47/0.22/0.19 at bias shares 0.11 and 0.23). */
+float gb_gbgi_auto_voxel_px(uint64_t spp)
+{
+    if (spp >= 64u)
+        return 2.0f;
+    return 2.0f * powf(64.0f / (float)(spp ? spp : 1u), 1.0f / 6.0f);
+}
+
 float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp)
 {
     uint64_t r = round_spp > GB_RING_BASE_SPP ? round_spp : GB_RING_BASE_SPP;
@@ -63,7 +80,7 @@ float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp)
 void gb_gbgi_opts_default(gb_gbgi_opts *g)
 {
     memset(g, 0, sizeof *g);
-    g->voxel_px = 2.0f;
+    g->voxel_px = 0.0f; /* gb_gbgi_auto_voxel_px */
     g->gather = 8;
     g->near_specular = 0.15f;
     g->rr_depth = 2;
@@ -189,7 +206,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             budget = max_alloc * 2;
     }
     uint32_t total_spp = o->spp ? o->spp : (o->time_limit > 0.0 ? UINT32_MAX : 64u);
-    float voxel_px = g->voxel_px;
+    float voxel_px = g->voxel_px > 0.0f ? g->voxel_px : gb_gbgi_auto_voxel_px(total_spp);
     /* Bytes a pixel sample costs through a round, host or device (whichever is larger), given
      * the records per sample: 4 before the 1-spp pilot has measured it. */
     double recs_per_sample = 4.0;
@@ -263,6 +280,8 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         double tr0 = gb_time_now(), ta;
         for (size_t i = 0; i < npx * 3; i++)
             sums[i] = 0.0;
+        if (!(g->voxel_px > 0.0f) && !g->progressive && total_spp == UINT32_MAX)
+            voxel_px = gb_gbgi_auto_voxel_px(done + spp_r); /* --time: by the samples so far */
         grid_init(&grid, tr, o, voxel_px, seed_r);
         grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u) |
                      (g->sharp_indirect ? GB_GBGI_SHARP_INDIRECT : 0u) | (g->no_ring ? GB_GBGI_NO_RING : 0u);

@@ -45,19 +45,10 @@
 #define GB_ROUND_MIN_SPP 16u
 #define GB_RING_BASE_SPP 64u
 
-/* The ring's test (gb_gbgi_ring_weight) has only its own round's records: a render of many
- * rounds at a fixed threshold lets each round through the same bias, about z·σ of one round,
- * and the average of the rounds keeps it while its noise falls. So once a render goes past
- * GB_RING_BASE_SPP (64, the largest render the defaults were tuned on) the threshold falls with
- * the round's share of the samples so far, z² ∝ round_spp / total_spp, and the bias it lets
- * through falls as the average's noise does (σ/√k after k alike rounds, as --progressive's
- * z²/k). A render in one round, or within its first 64 spp, is as before. Held-out 128², 1024
- * spp against 8192-spp references (one seed): stairs 5.91e-4 → 5.27e-4, two_rooms 4.26e-5 →
- * 3.84e-5, outdoor_sky 3.91e-5 → 3.99e-5; 256 spp (three seeds): −5%, −3%, +5%. */
 /* The default voxel scale shrinks with the samples a render shares, as a kernel estimate's
  * bandwidth does (h ∝ N^(-1/6), progressive photon mapping's rate), from 4 px at 1 spp to
  * the tuned 2 px at 64 spp, and stays at 2 px beyond (1024 spp at 128², one seed against
- * 8192-spp references: 1.4 px was +30% relMSE on outdoor_sky, −18% on two_rooms, 0 on
+ * 8192-spp references: 1.4 px was +30% relMSE on outdoor_sky, −18% on two_rooms, +2% on
  * stairs). A voxel's variance falls with its records, about px² × spp, and its bias grows
  * with its size, so small renders are better served by larger voxels: the fixed
  * `--voxel-px 2` against this rule, `bench converge` at 1-64 spp, two seeds, equal-error time
@@ -71,6 +62,15 @@ float gb_gbgi_auto_voxel_px(uint64_t spp)
     return 2.0f * powf(64.0f / (float)(spp ? spp : 1u), 1.0f / 6.0f);
 }
 
+/* The ring's test (gb_gbgi_ring_weight) has only its own round's records: a render of many
+ * rounds at a fixed threshold lets each round through the same bias, about z·σ of one round,
+ * and the average of the rounds keeps it while its noise falls. So once a render goes past
+ * GB_RING_BASE_SPP (64, the largest render the defaults were tuned on) the threshold falls with
+ * the round's share of the samples so far, z² ∝ round_spp / total_spp, and the bias it lets
+ * through falls as the average's noise does (σ/√k after k alike rounds, as --progressive's
+ * z²/k). A render in one round, or within its first 64 spp, is as before. Held-out 128², 1024
+ * spp against 8192-spp references (one seed): stairs 5.91e-4 → 5.27e-4, two_rooms 4.26e-5 →
+ * 3.84e-5, outdoor_sky 3.91e-5 → 3.99e-5; 256 spp (three seeds): −5%, −3%, +5%. */
 float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp)
 {
     uint64_t r = round_spp > GB_RING_BASE_SPP ? round_spp : GB_RING_BASE_SPP;

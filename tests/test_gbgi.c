@@ -700,6 +700,41 @@ static void test_gbgi_auto_voxel_scale(void **state)
 }
 #endif
 
+/* The default voxel scale is gb_gbgi_auto_voxel_px of the render's spp: a default 1-spp render
+ * is the --voxel-px 4 one byte for byte and has fewer voxels than --voxel-px 2; from 64 spp on
+ * the default is the --voxel-px 2 render. */
+static void test_gbgi_default_voxel_scale_applied(void **state)
+{
+    NEED_DEVICE(state);
+    gb_scene *s = cornell();
+    const int w = 96, h = 96; /* at 32² 2 px is already the largest level (a 32nd of the scene) */
+    gb_render_opts o;
+    gb_gbgi_opts g;
+    gb_gbgi_stats sa, sb, sc;
+    base_opts(&o, w, h, 1, 8, 5);
+    gbgi_defaults(&g);
+    float *a = render(s, &o, &g, &sa);
+    g.voxel_px = 4.0f;
+    float *b = render(s, &o, &g, &sb);
+    g.voxel_px = 2.0f;
+    float *c = render(s, &o, &g, &sc);
+    assert_memory_equal(a, b, sizeof(float) * 3 * w * h);
+    assert_int_equal(sa.voxels, sb.voxels);
+    assert_true(sa.voxels < sc.voxels);
+    free(a);
+    free(b);
+    free(c);
+    base_opts(&o, 16, 16, 64, 8, 5);
+    gbgi_defaults(&g);
+    a = render(s, &o, &g, NULL);
+    g.voxel_px = 2.0f;
+    b = render(s, &o, &g, NULL);
+    assert_memory_equal(a, b, sizeof(float) * 3 * 16 * 16);
+    free(a);
+    free(b);
+    gb_scene_free(s);
+}
+
 /* A render stopped after round 2 and resumed from its checkpoint equals the uninterrupted one,
  * byte for byte. */
 static void test_gbgi_resume_equals_uninterrupted(void **state)
@@ -1038,6 +1073,7 @@ int main(void)
 #endif
         cmocka_unit_test(test_gbgi_rounds_within_budget),
         cmocka_unit_test(test_gbgi_resume_equals_uninterrupted),
+        cmocka_unit_test(test_gbgi_default_voxel_scale_applied),
         cmocka_unit_test(test_gbgi_hard_cases),
         cmocka_unit_test(test_gbgi_far_offset_and_tiny_triangles),
         cmocka_unit_test(test_gbgi_any_scale_same_image),

@@ -247,7 +247,9 @@ static gb_status mk(gb_gbgi_device *dev, cl_mem *b, int i, size_t bytes, const v
     cl_mem_flags fl = CL_MEM_READ_WRITE | GB_CL_MEM_HUGE | (src && alloc == bytes ? CL_MEM_COPY_HOST_PTR : 0);
     dev->size[i] = alloc;
     gb_status st = gb_cl_buffer_create(dev->ctx, fl, alloc, alloc == bytes ? (void *)src : NULL, &b[i]);
-    return st || !src || alloc == bytes ? st : gb_cl_buffer_write(dev->ctx, b[i], bytes, src);
+    if (st == GB_OK && src && alloc != bytes) /* larger than src: written on its own */
+        st = gb_cl_buffer_write(dev->ctx, b[i], bytes, src);
+    return st;
 }
 
 /* offsets[0..n] = exclusive prefix sum of counts[0..n), so that offsets[n] is the total (read

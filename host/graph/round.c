@@ -43,7 +43,10 @@
  * large_dim_light and indirect_room, 16-spp rounds by 4-11%. */
 #define GB_ROUND_TARGET_BYTES (1ull << 30)
 #define GB_ROUND_MIN_SPP 16u
-#define GB_RING_BASE_SPP 64u
+/* The largest render the defaults (voxel scale, ring threshold) were tuned on: past it the
+ * voxel scale stops shrinking and the ring's threshold starts to (below). */
+#define GB_TUNED_SPP 64u
+#define GB_TUNED_VOXEL_PX 2.0f
 
 /* The default voxel scale shrinks with the samples a render shares, as a kernel estimate's
  * bandwidth does (h ∝ N^(-1/6), progressive photon mapping's rate), from 4 px at 1 spp to
@@ -57,15 +60,15 @@
  * → 0.15 (a fixed 3 px: 0.40/0.23/0.24 and 0.47/0.22/0.19 at bias shares 0.11 and 0.23). */
 float gb_gbgi_auto_voxel_px(uint64_t spp)
 {
-    if (spp >= 64u)
-        return 2.0f;
-    return 2.0f * powf(64.0f / (float)(spp ? spp : 1u), 1.0f / 6.0f);
+    if (spp >= GB_TUNED_SPP)
+        return GB_TUNED_VOXEL_PX;
+    return GB_TUNED_VOXEL_PX * powf((float)GB_TUNED_SPP / (float)(spp ? spp : 1u), 1.0f / 6.0f);
 }
 
 /* The ring's test (gb_gbgi_ring_weight) has only its own round's records: a render of many
  * rounds at a fixed threshold lets each round through the same bias, about z·σ of one round,
  * and the average of the rounds keeps it while its noise falls. So once a render goes past
- * GB_RING_BASE_SPP (64, the largest render the defaults were tuned on) the threshold falls with
+ * GB_TUNED_SPP the threshold falls with
  * the round's share of the samples so far, z² ∝ round_spp / total_spp, and the bias it lets
  * through falls as the average's noise does (σ/√k after k alike rounds, as --progressive's
  * z²/k). A render in one round, or within its first 64 spp, is as before. Held-out 128², 1024
@@ -73,7 +76,7 @@ float gb_gbgi_auto_voxel_px(uint64_t spp)
  * 3.84e-5, outdoor_sky 3.91e-5 → 3.99e-5; 256 spp (three seeds): −5%, −3%, +5%. */
 float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp)
 {
-    uint64_t r = round_spp > GB_RING_BASE_SPP ? round_spp : GB_RING_BASE_SPP;
+    uint64_t r = round_spp > GB_TUNED_SPP ? round_spp : GB_TUNED_SPP;
     return r >= total_spp ? GB_GBGI_RING_Z2 : GB_GBGI_RING_Z2 * (float)((double)r / (double)total_spp);
 }
 

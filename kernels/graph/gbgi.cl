@@ -556,8 +556,8 @@ GB_FN float4 rotated(float4 x, const __global float *vox_n, uint u, uint v)
  * v's normal frame, to s0, s1, s2 (gi) and sc (gc) where it exists, shares v's split flag and
  * sees the light as v does (gb_gbgi_lit_agree). */
 GB_FN_INLINE void add_neighbour(const __global float4 *gi, const __global float4 *gc, const __global ulong *vtable,
-                         const __global uint *vslot_ids, uint vmask, const __global float *vox_n, ulong k, uint v,
-                         int dx, int dy, int dz, float4 *s0, float4 *s1, float4 *s2, float4 *sc)
+                                const __global uint *vslot_ids, uint vmask, const __global float *vox_n, ulong k,
+                                uint v, int dx, int dy, int dz, float4 *s0, float4 *s1, float4 *s2, float4 *sc)
 {
     ulong nk = gb_gbgi_neighbour_key(k, dx, dy, dz);
     uint slot = nk == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_find_key(vtable, vmask, nk);

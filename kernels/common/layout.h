@@ -16,9 +16,9 @@
 #define GB_KERR_KEY_RANGE 3u  /* a voxel key field outside the packing limits (common/pack.h) */
 
 /* Elements each work-item scans serially in graph/scan.cl (a tile is local size × this), a
- * multiple of 16 (scan.cl reads uint16 vectors, 64-byte cache lines). 128 makes a work-group's
- * work large enough that PoCL's per-work-group cost (about 1 us) stays small, and 2^26 elements
- * need two levels at a local size of 64. */
+ * multiple of 4 (scan.cl reads uint4 vectors). 128 makes a work-group's work large enough that
+ * PoCL's per-work-group cost (about 1 us) stays small, and 2^26 elements need two levels at a
+ * local size of 64. */
 #define GB_SCAN_ITEMS 128u
 
 /* Parameters of one graph-kernel launch, passed by value. */

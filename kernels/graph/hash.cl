@@ -54,17 +54,17 @@ __kernel void gb_edge_keys(const __global uint *src, const __global uint *dst, _
     keys[i] = (s == GB_ID_NONE || d == GB_ID_NONE) ? GB_KEY_EMPTY : gb_edge_key_pack(s, d);
 }
 
+/* No vector wider than 128 bits crosses a call in this file, a built-in one included: such a
+ * vector changes the calling convention with the target's vector ISA (a ulong8 return without
+ * AVX-512, a ulong4 one without AVX), which clang reports as an error. Wider work is written as
+ * loops over lanes, which the compilers vectorize for their own target. */
+
 /* Occupancy bits of the 64 slots from table + w (bit j: slot w + j holds a key). */
 ulong gb_hash_occupancy64(const __global ulong *table, uint w)
 {
-    const ulong8 bit = (ulong8)(1, 2, 4, 8, 16, 32, 64, 128);
     ulong m = 0;
-    for (uint c = 0; c < 8u; c++) {
-        ulong8 b = as_ulong8(vload8(0, table + w + 8u * c) != (ulong8)(GB_KEY_EMPTY)) & bit;
-        ulong4 q = b.lo | b.hi;
-        ulong2 r = q.lo | q.hi;
-        m |= (r.x | r.y) << (8u * c);
-    }
+    for (uint j = 0; j < 64u; j++)
+        m |= (table[w + j] != GB_KEY_EMPTY ? 1UL : 0UL) << j;
     return m;
 }
 
@@ -115,11 +115,29 @@ __kernel void gb_hash_wrap(const __global ulong *table, __global uint *spill, gb
         spill[0] = gb_hash_wrap_spill(table, p.mask);
 }
 
-/* fmix64 (common/hash.h) of 8 keys at once. */
-ulong8 gb_hash_fmix64x8(ulong8 k)
+/* Ranks the cluster of len keys at slot a (2 <= len <= lanes <= 8) in `lanes` lanes, the
+ * lanes past its end ranked after it (their fmix64 taken as ~0), and writes its slot ids and
+ * dense keys: slot a + j gets id base + rank_j for j < len, GB_ID_NONE past the end, and the
+ * lanes past the end write their slot's key to the id base + j, which belongs to a later
+ * cluster of the same work-item (gb_hash_assign). */
+GB_FN_INLINE void gb_hash_rank_lanes(const __global ulong *table, uint a, uint len, uint lanes, uint base,
+                                     __global uint *slot_ids, __global ulong *dense_keys)
 {
-    GB_HASH_FMIX64_STEPS(k);
-    return k;
+    ulong key[8], h[8];
+    for (uint j = 0; j < lanes; j++) {
+        ulong k = table[a + j], f = k;
+        GB_HASH_FMIX64_STEPS(f);
+        key[j] = k;
+        h[j] = j < len ? f : ~(ulong)0;
+    }
+    for (uint j = 0; j < lanes; j++) {
+        uint r = 0;
+        for (uint k = 0; k < lanes; k++)
+            r += h[k] < h[j] ? 1u : 0u;
+        uint id = base + (j < len ? r : j);
+        slot_ids[a + j] = j < len ? id : GB_ID_NONE;
+        dense_keys[id] = key[j];
+    }
 }
 
 /* Writes GB_ID_NONE to the slot ids of the 64 slots from w that are from first on: the empty
@@ -127,8 +145,8 @@ ulong8 gb_hash_fmix64x8(ulong8 k)
 void gb_hash_clear_ids(__global uint *slot_ids, uint w, uint first)
 {
     if (first <= w) {
-        for (uint c = 0; c < 4u; c++)
-            vstore16((uint16)(GB_ID_NONE), 0, slot_ids + w + 16u * c);
+        for (uint c = 0; c < 16u; c++)
+            vstore4((uint4)(GB_ID_NONE), 0, slot_ids + w + 4u * c);
     } else {
         for (uint j = first - w; j < 64u; j++)
             slot_ids[w + j] = GB_ID_NONE;
@@ -149,8 +167,8 @@ GB_FN uint gb_ctz64(ulong x) { return (uint)popcount((x & (0UL - x)) - 1UL); }
  * without a branch per slot or per cluster: the chunk goes by 64-slot words of occupancy bits,
  * whose cluster starts (a key with an empty slot before it) are found by bit arithmetic; a key
  * alone in its cluster gets its rank; a cluster of 2-4 or 5-8 keys that lies inside the chunk
- * is ranked in 4 or 8 vector lanes (its slots from its first, the lanes past its end ranked
- * after it) and its slot ids written with one vector store. The lanes past the end write
+ * is ranked in 4 or 8 lanes (gb_hash_rank_lanes: its slots from its first, the lanes past its
+ * end ranked after it), without a branch per lane. The lanes past the end write
  * GB_ID_NONE to slots that are empty or that a later cluster of the same work-item overwrites
  * (the keys alone in their cluster come last in each word), and keys to ids of those later
  * clusters; the chunk's slot ids are all GB_ID_NONE before. Longer clusters, those that reach the
@@ -184,8 +202,6 @@ __kernel void gb_hash_assign(const __global ulong *table, const __global ulong *
         while (ext < mask && table[(e0 + ext) & mask] != GB_KEY_EMPTY)
             ext++;
     uint id_end = rank[t + 1u] + ext - sp;
-    const ulong8 lane = (ulong8)(0, 1, 2, 3, 4, 5, 6, 7);
-    const uint8 lane32 = (uint8)(0, 1, 2, 3, 4, 5, 6, 7);
     ulong occ = occ_words[s0 / 64u];
     uint before = r0; /* occupied slots before the current word */
     /* The chunk's own slots get GB_ID_NONE first (4 KiB, in cache when the clusters that
@@ -205,39 +221,12 @@ __kernel void gb_hash_assign(const __global ulong *table, const __global ulong *
             if (b + len == 64u)
                 len += gb_ctz64(~next);
             uint base = before + popcount(occ & ((1UL << b) - 1UL)) - sp;
-            if (len <= 4u && a + 4u <= e0 && base + 4u <= id_end) {
-                ulong4 key = vload4(0, table + a);
-                long4 in = lane.lo < (ulong4)(len);
-                ulong4 h = select((ulong4)(~(ulong)0), gb_hash_fmix64x8((ulong8)(key, key)).lo, in);
-                long4 neg = ((ulong4)(h.s0) < h) + ((ulong4)(h.s1) < h) + ((ulong4)(h.s2) < h) + ((ulong4)(h.s3) < h);
-                uint4 id = (uint4)(base) + select(lane32.lo, convert_uint4(-neg), convert_int4(in));
-                vstore4(select((uint4)(GB_ID_NONE), id, convert_int4(in)), 0, slot_ids + a);
-                dense_keys[id.s0] = key.s0;
-                dense_keys[id.s1] = key.s1;
-                dense_keys[id.s2] = key.s2;
-                dense_keys[id.s3] = key.s3;
-                continue;
-            }
-            if (len > 8u || a + 8u > e0 || base + 8u > id_end) {
+            if (len <= 4u && a + 4u <= e0 && base + 4u <= id_end)
+                gb_hash_rank_lanes(table, a, len, 4u, base, slot_ids, dense_keys);
+            else if (len <= 8u && a + 8u <= e0 && base + 8u <= id_end)
+                gb_hash_rank_lanes(table, a, len, 8u, base, slot_ids, dense_keys);
+            else
                 (void)gb_hash_cluster_assign(table, mask, a, base, p.num_segments, slot_ids, dense_keys);
-                continue;
-            }
-            ulong8 key = vload8(0, table + a);
-            long8 in = lane < (ulong8)(len);
-            ulong8 h = select((ulong8)(~(ulong)0), gb_hash_fmix64x8(key), in);
-            /* rank_j = the lanes of smaller fmix64 (the lanes past the end rank last). */
-            long8 neg = ((ulong8)(h.s0) < h) + ((ulong8)(h.s1) < h) + ((ulong8)(h.s2) < h) + ((ulong8)(h.s3) < h) +
-                        ((ulong8)(h.s4) < h) + ((ulong8)(h.s5) < h) + ((ulong8)(h.s6) < h) + ((ulong8)(h.s7) < h);
-            uint8 id = (uint8)(base) + select(lane32, convert_uint8(-neg), convert_int8(in));
-            vstore8(select((uint8)(GB_ID_NONE), id, convert_int8(in)), 0, slot_ids + a);
-            dense_keys[id.s0] = key.s0;
-            dense_keys[id.s1] = key.s1;
-            dense_keys[id.s2] = key.s2;
-            dense_keys[id.s3] = key.s3;
-            dense_keys[id.s4] = key.s4;
-            dense_keys[id.s5] = key.s5;
-            dense_keys[id.s6] = key.s6;
-            dense_keys[id.s7] = key.s7;
         }
         /* Keys alone in their cluster (47% of the clusters at load 0.5): their id is the rank.
          * After the longer clusters, whose lanes past their end may have written there. */

@@ -241,7 +241,18 @@ static void test_program_disk_override_and_cache(void **state)
     const char *old_xdg = getenv("XDG_CACHE_HOME");
     char *saved = old_xdg ? strdup(old_xdg) : NULL;
     setenv("XDG_CACHE_HOME", dir, 1);
-    unsetenv("GBGI_CL_BINARY_CACHE"); /* the default: cached, on PoCL too */
+    /* On PoCL the default is PoCL's own cache: no gbgi binary. */
+    unsetenv("GBGI_CL_BINARY_CACHE");
+    if (strstr(ctx->info.platform, "Portable Computing Language")) {
+        cl_program p0 = NULL;
+        int h0 = -1;
+        for (int rep = 0; rep < 2; rep++) {
+            assert_int_equal(gb_cl_program_build(ctx, "graph/segmented_sum.cl", "-DGB_CACHE_TEST=0", &h0, &p0), GB_OK);
+            assert_int_equal(h0, 0);
+            clReleaseProgram(p0);
+        }
+    }
+    setenv("GBGI_CL_BINARY_CACHE", "1", 1); /* the binary cache itself, on every platform */
     /* From disk: graph/hash.cl includes common/hash.h through -I <dir>. */
     snprintf(kdir, sizeof kdir, "%s/kernels", GB_SOURCE_DIR);
     setenv("GBGI_KERNEL_DIR", kdir, 1);

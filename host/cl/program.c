@@ -39,20 +39,30 @@ static int make_dir(const char *path)
     return mkdir(path, 0755) == 0 || errno == EEXIST;
 }
 
+/* Whether ctx's platform is PoCL, which keeps its own cache of every build and of every kernel's
+ * compiled work-group function ($POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache). */
+static int platform_is_pocl(const gb_cl_context *ctx)
+{
+    return strstr(ctx->info.platform, "Portable Computing Language") != NULL;
+}
+
 /* Writes "<cache>/<name with / as _>-<hash>.bin" into path, creating the folders; 0 if none. */
-static int cache_path(const char *name, uint64_t key, char *path, size_t size)
+static int cache_path(const gb_cl_context *ctx, const char *name, uint64_t key, char *path, size_t size)
 {
     const char *no = getenv("GBGI_NO_CACHE");
     const char *bin = getenv("GBGI_CL_BINARY_CACHE");
     if (no && strcmp(no, "1") == 0)
         return 0;
-    /* On PoCL too, although PoCL caches every build itself ($XDG_CACHE_HOME/pocl/kcache): a
-     * source build there still runs clang's preprocessor to find its cache entry (0.045 s of
-     * every gbgi render; a binary loads in 0.03 s all told, measured on the Cornell box), while
-     * asking PoCL for the binary once compiles every kernel of the program at once (3.4 s, one
-     * cold start per source version instead of ~2 s of lazy per-kernel compiles).
-     * GBGI_CL_BINARY_CACHE=0 turns the cache off. */
+    /* Off on PoCL unless GBGI_CL_BINARY_CACHE=1: asking PoCL for a program's binary compiles
+     * every kernel of it for a generic work-group size, although a render launches about half
+     * of them and PoCL compiles each launched one again for its local size (a cold start of the
+     * default render spent 7.2 s in the build and 4 s in first launches, with the binary
+     * fetched). PoCL's own cache then serves a warm start: the program from its source hash
+     * (clang's preprocessor only, ~0.05 s) and each kernel's compiled function.
+     * GBGI_CL_BINARY_CACHE=0 turns the cache off everywhere. */
     if (bin && strcmp(bin, "0") == 0)
+        return 0;
+    if (platform_is_pocl(ctx) && !(bin && strcmp(bin, "1") == 0))
         return 0;
     char dir[1024];
     const char *xdg = getenv("XDG_CACHE_HOME");
@@ -209,7 +219,7 @@ gb_status gb_cl_program_build(gb_cl_context *ctx, const char *name, const char *
     key = fnv1a(key, ctx->info.device_version);
     key = fnv1a(key, ctx->info.platform);
     char path[1200];
-    int cacheable = cache_path(name, key, path, sizeof path);
+    int cacheable = cache_path(ctx, name, key, path, sizeof path);
     if (cacheable && try_cached(ctx, path, opts, &prog)) {
         if (from_cache)
             *from_cache = 1;

@@ -17,10 +17,10 @@
  *
  * Built programs are cached as program binaries under $XDG_CACHE_HOME/gbgi (else
  * ~/.cache/gbgi), keyed by a hash of the source, the options, the device name, and the device,
- * driver and platform versions; GBGI_NO_CACHE=1 switches the cache off. On PoCL, which keeps
- * its own cache of every build (under $XDG_CACHE_HOME/pocl/kcache) and compiles all kernels at
- * once when asked for a binary (4 s of a cold start), binaries are only cached when
- * GBGI_CL_BINARY_CACHE=1. A cache that cannot be
+ * driver and platform versions; GBGI_NO_CACHE=1 or GBGI_CL_BINARY_CACHE=0 switches the cache
+ * off. On PoCL, which keeps its own cache of every build and of every compiled kernel (under
+ * $POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache) and compiles all kernels of a program when
+ * asked for its binary, binaries are only cached when GBGI_CL_BINARY_CACHE=1. A cache that cannot be
  * read or written only costs time (logged at debug level). *from_cache (may be NULL) says whether
  * the binary came from the cache. On success *out is a built program owned by the caller
  * (clReleaseProgram); on failure it is NULL. */

@@ -183,7 +183,9 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
     double tb0 = gb_time_now();
     if (!g->host_only) {
         const char *spec = g->device ? g->device : getenv("GBGI_DEVICE");
+        gb_progress_phase(&prog, "building the device programs (cached for later runs)");
         st = gb_gbgi_device_create(sc, g->device, &dev);
+        gb_progress_phase(&prog, NULL);
         if ((st == GB_NO_PLATFORM || st == GB_NO_DEVICE) && !(spec && *spec)) {
             /* No OpenCL at all and none asked for: the host reference renders the same image
              * (tests/test_gbgi_cl.c), only slower. An explicit --device stays an error. */
@@ -307,8 +309,13 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
             grid.seed_lo = (uint32_t)seed_r;
             grid.seed_hi = (uint32_t)(seed_r >> 32);
             gb_gbgi_round_stats drs;
+            /* A process's first round launches every kernel for the first time: PoCL compiles
+             * each one then (seconds, cold), a GPU driver may too. */
+            if (round == 0)
+                gb_progress_phase(&prog, "first round: the kernels compile on first use (cached for later runs)");
             st = gb_gbgi_device_round(dev, rows, rows + o->height, (uint32_t)o->height, &smp, grid, max_slices, sums,
                                       &drs);
+            gb_progress_phase(&prog, NULL);
             for (int k = 0; k < GB_STAGE_COUNT; k++)
                 gs->stage[k] += drs.stage[k];
             slices = drs.slices;
@@ -394,6 +401,8 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         if (stop && *stop && round >= (uint32_t)strtoul(stop, NULL, 10))
             gb_interrupt_request(1);
         per_spp = (te - t0) / (double)(done ? done : 1);
+        if (round == 1) /* the first round's kernel compiles do not predict the rest */
+            gb_progress_rebase(&prog, done);
         gb_progress_update(&prog, done, o->time_limit > 0.0 ? done + (o->time_limit - (te - t0)) / per_spp : total_spp,
                            rs->rays, (int)round, 0);
     }

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* The gbgi program as a user runs it: exit codes, outputs, stats keys, determinism. */
+#include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -194,6 +195,77 @@ static void test_cli_interrupt_and_resume(void **state)
     assert_true(no_tmp_files());
 }
 
+static const char *source_dir(void)
+{
+    const char *s = getenv("GBGI_SOURCE_DIR");
+    return s && *s ? s : GB_SOURCE_DIR;
+}
+
+/* A number of a `gbgi compare --json` answer ("mean_ratio", "max_abs_diff"). */
+static double json_number(const char *json, const char *key)
+{
+    char k[64];
+    snprintf(k, sizeof k, "\"%s\": ", key);
+    const char *p = strstr(json, k);
+    assert_non_null(p);
+    return strtod(p + strlen(k), NULL);
+}
+
+/* KHR_lights_punctual units (DESIGN §2). point_cd.gltf's 1366 cd point light renders (pt) exactly
+ * as point_wsr.gltf's 2 W/sr one read with --light-units radiometric, and point_wsr.gltf read as
+ * the spec says (candela) is 683 times darker. sun_lux.gltf: 1000 lux falling 60° from the
+ * vertical on a floor of albedo 0.5 (pure Lambert) seen from above: with direct light only,
+ * every pixel is the floor's radiance 0.5/π · 1000/683 W/m² · cos 60°. */
+static void test_cli_light_units(void **state)
+{
+    (void)state;
+    const char *src = source_dir();
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "render %s/scenes/test/point_cd.gltf --mode pt -o cd.exr --width 16 "
+             "--height 16 --spp 4 --quiet", src);
+    assert_int_equal(run(cmd, NULL), 0);
+    snprintf(cmd, sizeof cmd, "render %s/scenes/test/point_wsr.gltf --mode pt --light-units "
+             "radiometric -o wsr.exr --width 16 --height 16 --spp 4 --quiet", src);
+    assert_int_equal(run(cmd, NULL), 0);
+    snprintf(cmd, sizeof cmd, "render %s/scenes/test/point_wsr.gltf --mode pt -o dim.exr --width 16 "
+             "--height 16 --spp 4 --quiet", src);
+    assert_int_equal(run(cmd, NULL), 0);
+    assert_int_equal(run("compare cd.exr wsr.exr --json", "same.json"), 0);
+    char *j = slurp("same.json");
+    assert_non_null(j);
+    assert_true(json_number(j, "mean_a") > 0.01);
+    assert_true(json_number(j, "max_abs_diff") == 0.0);
+    free(j);
+    assert_int_equal(run("compare cd.exr dim.exr --json", "dim.json"), 0);
+    j = slurp("dim.json");
+    assert_non_null(j);
+    double ratio = json_number(j, "mean_ratio");
+    printf("point light: photometric / radiometric reading = %.6f\n", ratio);
+    assert_true(fabs(ratio / 683.0 - 1.0) < 1e-5);
+    free(j);
+    snprintf(cmd, sizeof cmd, "render %s/scenes/test/point_wsr.gltf -o x.exr --light-units watts", src);
+    assert_int_equal(run(cmd, "u.txt"), 2);
+    char *u = slurp("u.txt");
+    assert_non_null(strstr(u, "--light-units must be photometric or radiometric"));
+    free(u);
+
+    snprintf(cmd, sizeof cmd, "render %s/scenes/test/sun_lux.gltf --mode pt --max-depth 2 -o sun.exr "
+             "--width 8 --height 8 --spp 2 --quiet", src);
+    assert_int_equal(run(cmd, NULL), 0);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sun.exr", gb_test_dir);
+    int w = 0, h = 0;
+    float *rgb = NULL;
+    assert_int_equal(gb_exr_read(path, &w, &h, &rgb), GB_OK);
+    assert_int_equal(w * h, 64);
+    const double want = 0.5 / M_PI * (1000.0 / 683.0) * 0.5;
+    for (int i = 0; i < 3 * w * h; i++)
+        if (fabs(rgb[i] - want) > 1e-4 * want)
+            fail_msg("sun_lux: value %d is %.7g, want %.7g", i, (double)rgb[i], want);
+    printf("sun: pixel 0 %.7f, analytic %.7f\n", (double)rgb[0], want);
+    gb_free(rgb);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -203,6 +275,7 @@ int main(void)
         cmocka_unit_test(test_cli_gbgi_stats_keys),
         cmocka_unit_test(test_cli_deterministic_bytes),
         cmocka_unit_test(test_cli_interrupt_and_resume),
+        cmocka_unit_test(test_cli_light_units),
     };
     return cmocka_run_group_tests(tests, gb_test_dir_setup, gb_test_dir_teardown);
 }

@@ -35,8 +35,9 @@ static void path_of(char *out, size_t n, const char *sub, const char *file)
     snprintf(out, n, "%s/scenes/%s/%s", source_dir(), sub, file);
 }
 
-/* Loads scenes/<sub>/<file> with the log captured into g_log. */
-static gb_status load(const char *sub, const char *file, gb_scene **out)
+/* Loads scenes/<sub>/<file> with opts and the log captured into g_log. */
+static gb_status load_opts(const char *sub, const char *file, const gb_scene_opts *opts,
+                           gb_scene **out)
 {
     char path[4096];
     path_of(path, sizeof path, sub, file);
@@ -45,11 +46,16 @@ static gb_status load(const char *sub, const char *file, gb_scene **out)
     assert_non_null(g_log_stream);
     gb_log_set_stream(g_log_stream);
     gb_log_clear_last_error();
-    gb_status st = gb_scene_load(path, NULL, out);
+    gb_status st = gb_scene_load(path, opts, out);
     fflush(g_log_stream);
     gb_log_set_stream(NULL);
     fclose(g_log_stream);
     return st;
+}
+
+static gb_status load(const char *sub, const char *file, gb_scene **out)
+{
+    return load_opts(sub, file, NULL, out);
 }
 
 static gb_scene *load_ok(const char *sub, const char *file)
@@ -357,6 +363,93 @@ static void test_gltf_punctual_lights(void **st)
     gb_scene_free(s);
 }
 
+/* lights.gltf gives candela and lux (5464 cd = 8 W/sr × 683 lm/W), lights_radiometric.gltf the
+ * same lights in W/sr and W/m² with scenes[0].extras.light_units "radiometric": both load to the
+ * figures above. gb_scene_opts.light_units overrides the file either way. */
+static void test_gltf_light_units(void **st)
+{
+    (void)st;
+    static const double want[3][3] = {{8, 4, 2}, {2, 2, 2}, {1.5, 1.5, 3}};
+    static const struct {
+        const char *file;
+        gb_light_units units;
+        double scale;
+    } cases[] = {
+        {"lights_radiometric.gltf", GB_LIGHT_UNITS_FILE, 1.0},
+        {"lights.gltf", GB_LIGHT_UNITS_PHOTOMETRIC, 1.0},
+        {"lights.gltf", GB_LIGHT_UNITS_RADIOMETRIC, GB_LUMENS_PER_WATT},
+        {"lights_radiometric.gltf", GB_LIGHT_UNITS_PHOTOMETRIC, 1.0 / GB_LUMENS_PER_WATT},
+        {"lights_radiometric.gltf", GB_LIGHT_UNITS_RADIOMETRIC, 1.0},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        gb_scene_opts o = {cases[c].units};
+        gb_scene *s = NULL;
+        assert_int_equal(load_opts("test", cases[c].file, &o, &s), GB_OK);
+        assert_int_equal(s->num_lights, 3);
+        for (int l = 0; l < 3; l++)
+            for (int k = 0; k < 3; k++) {
+                double w = want[l][k] * cases[c].scale;
+                if (fabs(s->lights[l].intensity[k] - w) > 1e-6 * w)
+                    fail_msg("%s (units %d): light %d channel %d: %g, want %g", cases[c].file,
+                             (int)cases[c].units, l, k, (double)s->lights[l].intensity[k], w);
+            }
+        gb_scene_free(s);
+    }
+    gb_scene *s = NULL;
+    gb_scene_opts bad = {(gb_light_units)7};
+    assert_int_equal(load_opts("test", "lights.gltf", &bad, &s), GB_USAGE);
+    assert_null(s);
+}
+
+/* Integers written as 0.0, 3e0, 0.06e2, -0 and 1.28E+2 (valid glTF, which tinygltf alone would
+ * drop: the node would lose its mesh) load as the plain quad, from a .gltf and from a GLB. */
+static void test_gltf_integers_as_decimals(void **st)
+{
+    (void)st;
+    check_quad("integers_as_decimals.gltf");
+    check_quad("integers_as_decimals.glb");
+}
+
+/* Every file listed in scenes/test/WARNINGS.txt breaks a "must" of glTF 2.0 that three.js and
+ * Blender read anyway: it loads, with its warning, and renders what the file means. */
+static void test_gltf_lenient_inputs_warn(void **st)
+{
+    (void)st;
+    char path[4096], line[1024];
+    path_of(path, sizeof path, "test", "WARNINGS.txt");
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    int checked = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == '\n')
+            continue;
+        line[strcspn(line, "\r\n")] = '\0';
+        char *file = line, *sub = strchr(file, '\t');
+        assert_non_null(sub);
+        *sub++ = '\0';
+        gb_scene *s = NULL;
+        gb_status got = load("test", file, &s);
+        if (got != GB_OK)
+            fail_msg("%s: %s \"%s\"", file, gb_status_name(got), gb_log_last_error());
+        if (!strstr(g_log, sub))
+            fail_msg("%s: warning \"%s\" missing from: %s", file, sub, g_log);
+        assert_int_equal(s->num_triangles, 2);
+        if (!strcmp(file, "matrix_and_trs.gltf")) /* the matrix wins: x + 2, not + 5 */
+            NEAR(s->bounds_min[0], 2.0, 1e-6);
+        if (!strcmp(file, "matrix_shear.gltf")) /* rendered as written: (1,1) goes to (1.5,1) */
+            NEAR(s->bounds_max[0], 1.5, 1e-6);
+        if (!strcmp(file, "view_offset_unaligned.gltf") || !strcmp(file, "attribute_unaligned.gltf"))
+            for (uint32_t v = 0; v < s->num_vertices; v++) { /* the quad's UVs are its x, y */
+                NEAR(s->uvs[2 * v], s->positions[3 * v], 1e-6);
+                NEAR(s->uvs[2 * v + 1], s->positions[3 * v + 1], 1e-6);
+            }
+        gb_scene_free(s);
+        checked++;
+    }
+    fclose(f);
+    assert_true(checked >= 6);
+}
+
 static void test_gltf_material_extensions(void **st)
 {
     (void)st;
@@ -620,6 +713,9 @@ int main(void)
         cmocka_unit_test(test_gltf_16bit_png_and_quantized_attributes),
         cmocka_unit_test(test_gltf_cameras_in_node_order_and_extras),
         cmocka_unit_test(test_gltf_punctual_lights),
+        cmocka_unit_test(test_gltf_light_units),
+        cmocka_unit_test(test_gltf_integers_as_decimals),
+        cmocka_unit_test(test_gltf_lenient_inputs_warn),
         cmocka_unit_test(test_gltf_material_extensions),
         cmocka_unit_test(test_gltf_strip_fan_points),
         cmocka_unit_test(test_gltf_zero_normal_degenerate_no_emitter),

@@ -165,7 +165,7 @@ def point_lamp_hall():
     for k in range(5):
         s.box(s.material("box%d" % k, M.diffuse(cols[k])), (1 + 1.0 * k, 0.4 + 0.1 * k, 1.5 + 0.6 * (k % 3)),
               (0.6, 0.8 + 0.2 * k, 0.6), 20 * k)
-    s.punctual({"type": "point", "color": [1.0, 0.9, 0.75], "intensity": 8.0}, (2.5, 2.6, 3.0))
+    s.punctual({"type": "point", "color": [1.0, 0.9, 0.75], "intensity": M.candela(8.0)}, (2.5, 2.6, 3.0))
     s.look((3.0, 1.6, 5.9), (3.0, 0.9, 0.0), 60.0)
     return s
 

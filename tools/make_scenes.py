@@ -5,8 +5,10 @@
 Run from anywhere: python3 tools/make_scenes.py [--out DIR]. Standard library only; every scene,
 texture and mesh is generated here (MIT, see scenes/suite/README.md). Conventions: DESIGN.md §2
 (linear RGB, emission = emissiveFactor × emissiveStrength from the CCW front face, camera looks
-down its node's −Z). Each scene carries scenes[0].extras {width, height} = 256² (override with
-gbgi render --width/--height). Units are metres; rooms are about 1 m across.
+down its node's −Z; KHR_lights_punctual intensities in the spec's candela and lux, written as
+candela(W/sr) and lux(W/m²) so that the radiometric figure the scene was designed with stays in
+sight). Each scene carries scenes[0].extras {width, height} = 256² (override with gbgi render
+--width/--height). Units are metres; rooms are about 1 m across.
 """
 import argparse
 import base64
@@ -19,6 +21,17 @@ from gltf_buffer import FLOAT, U16, U32, GltfBuffer, png_encode
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODE_STRIP = 5
+LUMENS_PER_WATT = 683.0  # KHR_lights_punctual's photometric units to radiometric (DESIGN §2)
+
+
+def candela(w_per_sr):
+    """Point/spot intensity in candela for a radiant intensity in W/sr."""
+    return w_per_sr * LUMENS_PER_WATT
+
+
+def lux(w_per_m2):
+    """Directional intensity in lux for an irradiance in W/m²."""
+    return w_per_m2 * LUMENS_PER_WATT
 
 
 # ---------------------------------------------------------------- small vector helpers
@@ -443,9 +456,9 @@ def scene_spot():
     w = cornell_room(s, light=False, left=(0.7, 0.7, 0.7), right=BLUE)
     s.box(w, (0.35, 0.25, 0.4), (0.25, 0.5, 0.25), 30)
     s.sphere(s.material("plastic", plastic((0.8, 0.2, 0.2), 0.3)), (0.7, 0.12, 0.6), 0.12)
-    s.punctual({"type": "spot", "color": list(WARM), "intensity": 3.0,
+    s.punctual({"type": "spot", "color": list(WARM), "intensity": candela(3.0),
                 "spot": {"innerConeAngle": 0.25, "outerConeAngle": 0.4}}, (0.55, 0.95, 0.7), (0.45, 0.0, 0.45))
-    s.punctual({"type": "point", "color": [0.6, 0.7, 1.0], "intensity": 0.4}, (0.85, 0.8, 0.2))
+    s.punctual({"type": "point", "color": [0.6, 0.7, 1.0], "intensity": candela(0.4)}, (0.85, 0.8, 0.2))
     return s
 
 
@@ -557,7 +570,7 @@ def scene_sun_window():
     s.quad(w, (0, 0.45, 0.7), (0, 0.35, 0), (0, 0, 0.3), L)
     # the outside of the wall blocks the sun too (every triangle blocks from both faces)
     s.box(s.material("table", plastic((0.5, 0.3, 0.2), 0.35)), (0.6, 0.2, 0.5), (0.35, 0.4, 0.35), 15)
-    s.punctual({"type": "directional", "color": [1.0, 0.92, 0.8], "intensity": 6.0}, (-1.0, 1.5, 0.6), (0.5, 0.0, 0.45))
+    s.punctual({"type": "directional", "color": [1.0, 0.92, 0.8], "intensity": lux(6.0)}, (-1.0, 1.5, 0.6), (0.5, 0.0, 0.45))
     s.look((0.5, 0.5, 2.3), (0.5, 0.45, 0.0), 36.0)
     return s
 

@@ -18,6 +18,14 @@ from gltf_buffer import FLOAT, U8, U16, U32, GltfBuffer, png_encode
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TEST = os.path.join(ROOT, "scenes", "test")
 BAD = os.path.join(ROOT, "scenes", "bad")
+LUMENS_PER_WATT = 683.0  # KHR_lights_punctual's candela and lux to W/sr and W/m² (DESIGN §2)
+
+# Malformed files found by the fuzzer and committed by hand (EXPECTED.txt keeps their lines).
+FUZZER_FINDS = [
+    ("emissive_overflow.gltf", "GLTF",
+     "material 0: emissive radiance 5e+105 (emissiveFactor × emissiveStrength) is beyond 1e+30"),
+    ("light_overflow.gltf", "GLTF", "light 0 (node 1): intensity × color 1e+300 is beyond 1e+30"),
+]
 
 
 # A unit quad in the z = 0 plane facing +z (counter-clockwise seen from +z).
@@ -208,21 +216,75 @@ def make_test():
     d["scenes"][0]["extras"] = {"width": 320, "height": 240, "max_depth": 7}
     write_gltf(TEST, "cameras.gltf", d, b)
 
-    # KHR_lights_punctual: point, spot, directional; the quad is not emissive.
-    b = Buf()
-    d = doc(b, [{"primitives": [quad_primitive(b, U16)]}],
-            [{"mesh": 0},
-             {"translation": [1, 2, 3], "extensions": {"KHR_lights_punctual": {"light": 0}}},
-             {"translation": [0, 5, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)],
-              "extensions": {"KHR_lights_punctual": {"light": 1}}},
-             {"rotation": quat_y(90), "extensions": {"KHR_lights_punctual": {"light": 2}}}],
-            scene_nodes=[0, 1, 2, 3], extensionsUsed=["KHR_lights_punctual"],
-            extensions={"KHR_lights_punctual": {"lights": [
-                {"type": "point", "color": [1, 0.5, 0.25], "intensity": 8},
-                {"type": "spot", "intensity": 2,
-                 "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}},
-                {"type": "directional", "color": [0.5, 0.5, 1], "intensity": 3}]}})
-    write_gltf(TEST, "lights.gltf", d, b)
+    # KHR_lights_punctual: point, spot, directional; the quad is not emissive. lights.gltf gives
+    # candela and lux (8, 2 W/sr and 3 W/m² times 683 lm/W); lights_radiometric.gltf the same
+    # lights in W/sr and W/m², as its scenes[0].extras.light_units says.
+    for name, unit, extras in (("lights.gltf", LUMENS_PER_WATT, None),
+                               ("lights_radiometric.gltf", 1.0, {"light_units": "radiometric"})):
+        b = Buf()
+        d = doc(b, [{"primitives": [quad_primitive(b, U16)]}],
+                [{"mesh": 0},
+                 {"translation": [1, 2, 3], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                 {"translation": [0, 5, 0], "rotation": [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)],
+                  "extensions": {"KHR_lights_punctual": {"light": 1}}},
+                 {"rotation": quat_y(90), "extensions": {"KHR_lights_punctual": {"light": 2}}}],
+                scene_nodes=[0, 1, 2, 3], extensionsUsed=["KHR_lights_punctual"],
+                extensions={"KHR_lights_punctual": {"lights": [
+                    {"type": "point", "color": [1, 0.5, 0.25], "intensity": 8 * unit},
+                    {"type": "spot", "intensity": 2 * unit,
+                     "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}},
+                    {"type": "directional", "color": [0.5, 0.5, 1], "intensity": 3 * unit}]}})
+        if extras:
+            d["scenes"][0]["extras"] = extras
+        write_gltf(TEST, name, d, b)
+
+    # Light units rendered (tests/test_cli.c): a Lambertian floor (albedo 0.5, specularFactor 0)
+    # seen from above, lit by a point light 1 m over it of 1366 cd (point_cd.gltf) or 2 W/sr
+    # (point_wsr.gltf: the same light in radiometric units, no extras), and by a directional
+    # light of 1000 lux falling 60° from the vertical (sun_lux.gltf): the floor's radiance is
+    # then 0.5/π · 1000/683 · cos 60° everywhere.
+    lambert = {"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1], "metallicFactor": 0,
+                                        "roughnessFactor": 1},
+               "extensions": {"KHR_materials_specular": {"specularFactor": 0}}}
+    down = [-math.sqrt(0.5), 0, 0, math.sqrt(0.5)]  # -Z turned to -Y: looks down
+    for name, size, light, node in (
+            ("point_cd.gltf", 2, {"type": "point", "intensity": 2 * LUMENS_PER_WATT},
+             {"translation": [0, 1, 0]}),
+            ("point_wsr.gltf", 2, {"type": "point", "intensity": 2.0}, {"translation": [0, 1, 0]}),
+            ("sun_lux.gltf", 200, {"type": "directional", "intensity": 1000.0},
+             {"rotation": [-math.sin(math.radians(15)), 0, 0, math.cos(math.radians(15))]})):
+        b = Buf()
+        h = size / 2
+        floor = [(-h, 0, h), (h, 0, h), (h, 0, -h), (-h, 0, -h)]  # counter-clockwise from +Y
+        prim = {"attributes": {"POSITION": b.vec3(floor), "NORMAL": b.vec3([(0, 1, 0)] * 4)},
+                "indices": b.indices(QUAD_I), "material": 0}
+        node = dict(node, extensions={"KHR_lights_punctual": {"light": 0}})
+        d = doc(b, [{"primitives": [prim]}],
+                [{"mesh": 0}, node, {"camera": 0, "translation": [0, 1.5, 0], "rotation": down}],
+                scene_nodes=[0, 1, 2], materials=[lambert],
+                cameras=[{"type": "perspective", "perspective": {"yfov": 0.5, "aspectRatio": 1.0,
+                                                                 "znear": 0.01}}],
+                extensionsUsed=["KHR_lights_punctual", "KHR_materials_specular"],
+                extensions={"KHR_lights_punctual": {"lights": [light]}})
+        write_gltf(TEST, name, d, b)
+
+    # Integers written as decimals and with exponents (valid glTF, §2.5), which tinygltf alone
+    # would drop: the loader reads them as the quad of quad_u16.gltf, in a .gltf and a GLB.
+    for name, mode, sep in (("integers_as_decimals.gltf", "datauri", ": "),
+                            ("integers_as_decimals.glb", "glb", ":")):
+        b = Buf()
+        d = doc(b, [{"primitives": [quad_primitive(b, U16, material=0)]}], [{"mesh": 0}],
+                materials=[emissive()])
+        if mode == "datauri":
+            d["buffers"][0]["uri"] = data_uri(b.data)
+        js = json.dumps(d, separators=(",", sep))
+        for old, new in (("mesh", "0.0"), ("indices", "3e0"), ("count", "0.06e2"),
+                         ("nodes", "[-0]"), ("byteOffset", "1.28E+2")):
+            key = '"%s"%s%s' % (old, sep, {"mesh": "0", "indices": "3", "count": "6",
+                                           "nodes": "[0]", "byteOffset": "128"}[old])
+            assert js.count(key) == 1, key
+            js = js.replace(key, '"%s"%s%s' % (old, sep, new))
+        write_gltf(TEST, name, d, b, mode, raw_json=js)
 
     # Material extensions, doubleSided, a default-material primitive and an unknown extension.
     b = Buf()
@@ -480,11 +542,210 @@ def make_bad():
     exp("not_json.gltf", "GLTF", "not_json.gltf: invalid glTF")
     exp("does_not_exist.gltf", "IO", "cannot open")
 
+    make_bad_spec(exp)
+
     with open(os.path.join(BAD, "EXPECTED.txt"), "w") as f:
         f.write("# file<TAB>status<TAB>message substring: what gb_scene_load must report.\n")
-        f.write("# Generated by tools/make_test_scenes.py; fuzzer finds are added by hand.\n")
-        for name, status, sub in expected:
+        f.write("# Generated by tools/make_test_scenes.py; fuzzer finds are listed there by hand.\n")
+        for name, status, sub in expected + FUZZER_FINDS:
             f.write(f"{name}\t{status}\t{sub}\n")
+
+
+def make_bad_spec(exp):
+    """Files that break a "must" of the glTF 2.0 spec which tinygltf does not check, or reads
+    wrongly: integers that wrap around or are dropped, versions, the node tree, matrices,
+    alignment, GLB padding and length, cameras, scenes, indices, light units."""
+    def quad(name, change, status, substring, **kw):
+        b, d = bad_quad(**kw)
+        change(d)
+        write_gltf(BAD, name, d, b)
+        exp(name, status, substring)
+
+    def setter(path, value):
+        def change(d):
+            obj = d
+            for k in path[:-1]:
+                obj = obj[k]
+            obj[path[-1]] = value
+        return change
+
+    # Integers tinygltf stores in an int (wrapping above 2^31) or skips (negative, fractional,
+    # beyond 2^64, not a number): an index past 2^32 would read as index 0 or 1.
+    quad("mesh_index_wraps.gltf", setter(["nodes", 0, "mesh"], 2**32), "GLTF",
+         "node 0: mesh 4294967296 is too large (at most 2147483647)")
+    quad("buffer_index_wraps.gltf", setter(["bufferViews", 0, "buffer"], 2**32 + 1), "GLTF",
+         "bufferView 0: buffer 4294967297 is too large (at most 2147483647)")
+    quad("child_index_wraps.gltf", setter(["nodes", 0, "children"], [2**32 + 1]), "GLTF",
+         "node 0: children[0] 4294967297 is too large")
+    quad("attribute_index_wraps.gltf",
+         setter(["meshes", 0, "primitives", 0, "attributes", "NORMAL"], 2**32 + 1), "GLTF",
+         "mesh 0: primitives[0].attributes.NORMAL 4294967297 is too large")
+    quad("component_type_wraps.gltf", setter(["accessors", 0, "componentType"], 2**32 + 5126),
+         "GLTF", "accessor 0: componentType 4294972422 is too large")
+    quad("byte_offset_wraps.gltf", setter(["accessors", 0, "byteOffset"], 2**64), "GLTF",
+         "accessor 0: byteOffset 18446744073709551616 is too large (at most 18446744073709551615)")
+    quad("negative_byte_offset.gltf", setter(["bufferViews", 1, "byteOffset"], -48), "GLTF",
+         "bufferView 1: byteOffset -48 is negative")
+    quad("fractional_index.gltf", setter(["meshes", 0, "primitives", 0, "material"], 0.5), "GLTF",
+         "mesh 0: primitives[0].material 0.5 is not an integer")
+    quad("string_index.gltf", setter(["nodes", 0, "mesh"], "0"), "GLTF",
+         "node 0: mesh is a string, not a number")
+    b, d = bad_quad(extensionsUsed=["KHR_lights_punctual"],
+                    extensions={"KHR_lights_punctual": {"lights": [{"type": "point"}]}})
+    d["nodes"].append({"extensions": {"KHR_lights_punctual": {"light": 2**32}}})
+    d["scenes"][0]["nodes"].append(1)
+    write_gltf(BAD, "light_index_wraps.gltf", d, b)
+    exp("light_index_wraps.gltf", "GLTF",
+        "node 1: extensions.KHR_lights_punctual.light 4294967296 is too large")
+
+    # asset.version and minVersion (§3.2).
+    quad("version_3.gltf", setter(["asset", "version"], "3.0"), "GLTF",
+         "asset.version 3.0 is not supported (gbgi reads glTF 2.x)")
+    quad("min_version_2_1.gltf", setter(["asset"], {"version": "2.1", "minVersion": "2.1"}), "GLTF",
+         "asset.minVersion 2.1 is not supported (gbgi reads glTF 2.0)")
+    quad("min_version_above_version.gltf", setter(["asset"], {"version": "2.0", "minVersion": "2.1"}),
+         "GLTF", "asset.minVersion 2.1 is greater than asset.version 2.0")
+    quad("bad_version_string.gltf", setter(["asset", "version"], "2.00"), "GLTF",
+         "asset.version \"2.00\" is not a glTF version")
+    quad("version_not_string.gltf", setter(["asset", "version"], 2.0), "GLTF",
+         "asset.version is not a string")
+
+    # The node hierarchy must be disjoint strict trees (§3.5.1).
+    def two_parents(d):
+        d["nodes"] = [{"children": [2]}, {"children": [2]}, {"mesh": 0}]
+        d["scenes"][0]["nodes"] = [0, 1]
+    quad("two_parents.gltf", two_parents, "GLTF",
+         "node 2 has two parents (nodes 0 and 1): the node hierarchy must be a tree")
+    def root_is_child(d):
+        d["nodes"] = [{"mesh": 0, "children": [1]}, {"mesh": 0}]
+        d["scenes"][0]["nodes"] = [0, 1]
+    quad("root_is_child.gltf", root_is_child, "GLTF",
+         "scene 0: node 1 is not a root node (it is a child of node 0)")
+    def unreachable_cycle(d):
+        d["nodes"] = [{"mesh": 0}, {"children": [2]}, {"children": [1]}]
+    quad("unreachable_cycle.gltf", unreachable_cycle, "GLTF", "cycle in the node hierarchy")
+
+    # Matrices (§3.5.3): the last row of a node matrix is 0 0 0 1.
+    quad("projective_matrix.gltf",
+         setter(["nodes", 0, "matrix"], [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1]), "GLTF",
+         "node 0: matrix is not affine: its last row is 0 0 0.5 1, glTF requires 0 0 0 1")
+
+    # Alignment (§3.6.2.4): accessor.byteOffset is a multiple of the component size.
+    def misaligned(d):
+        d["accessors"][0]["byteOffset"] = 2
+        d["accessors"][0]["count"] = 3
+    quad("misaligned_accessor_offset.gltf", misaligned, "GLTF",
+         "POSITION accessor 0: byteOffset 2 is not a multiple of the component size 4")
+
+    # Indices must not hold the primitive restart value (§3.7.2.1).
+    b = Buf()
+    d = doc(b, [{"primitives": [quad_primitive(b, U8, idx=[0, 1, 255, 0, 2, 3], material=0)]}],
+            [{"mesh": 0}], materials=[emissive()])
+    write_gltf(BAD, "primitive_restart_index.gltf", d, b)
+    exp("primitive_restart_index.gltf", "GLTF",
+        "index 255 (element 2) is the primitive restart value of UNSIGNED_BYTE")
+
+    # Cameras: aspectRatio has an exclusive minimum of 0.
+    b, d = bad_quad(cameras=[{"type": "perspective",
+                              "perspective": {"yfov": 0.7, "aspectRatio": 0, "znear": 0.1}}])
+    d["nodes"].append({"camera": 0})
+    d["scenes"][0]["nodes"].append(1)
+    write_gltf(BAD, "zero_aspect_ratio.gltf", d, b)
+    exp("zero_aspect_ratio.gltf", "GLTF", "camera 0: perspective.aspectRatio 0 must be positive")
+
+    # Scenes: none at all, and scene out of range.
+    def no_scenes(d):
+        del d["scenes"]
+        del d["scene"]
+    quad("no_scenes.gltf", no_scenes, "GLTF", "the file has no scenes: nothing to render")
+    quad("scene_out_of_range.gltf", setter(["scene"], 1), "GLTF", "scene 1 does not exist (1 scenes)")
+
+    # Extensions: every required one must also be used (§3.12).
+    quad("required_not_used.gltf", setter(["extensionsRequired"], ["KHR_materials_ior"]), "GLTF",
+         "extension KHR_materials_ior is in extensionsRequired but not in extensionsUsed")
+
+    # GLB: the header's length is the file's.
+    b, d = bad_quad()
+    write_gltf(BAD, "glb_trailing_bytes.glb", d, b, "glb")
+    with open(os.path.join(BAD, "glb_trailing_bytes.glb"), "ab") as f:
+        f.write(b"\0\0\0\0")
+    exp("glb_trailing_bytes.glb", "GLTF", "is less than the file size")
+
+    # Light units: extras.light_units names one of the two.
+    quad("bad_light_units.gltf", setter(["scenes", 0, "extras"], {"light_units": "watts"}), "GLTF",
+         "scene 0: extras.light_units must be \"photometric\" or \"radiometric\"")
+
+
+def make_lenient():
+    """Files that break a "must" of the spec which three.js and Blender's importer both read
+    anyway: the loader reads them too, with the warning listed in scenes/test/WARNINGS.txt."""
+    warnings = []
+
+    def quad(name, change, substring, mode="datauri", **kw):
+        b, d = bad_quad(**kw)
+        change(d)
+        write_gltf(TEST, name, d, b, mode)
+        warnings.append((name, substring))
+
+    def matrix_trs(d):
+        d["nodes"][0]["matrix"] = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2, 0, 0, 1]
+        d["nodes"][0]["translation"] = [5, 0, 0]
+    quad("matrix_and_trs.gltf", matrix_trs,
+         "node 0: has both matrix and translation/rotation/scale (glTF 2.0 allows one or the "
+         "other); the matrix is used")
+    quad("matrix_shear.gltf",
+         lambda d: d["nodes"][0].update(matrix=[1, 0, 0, 0, 0.5, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]),
+         "node 0: matrix has shear")
+    # bufferView 2 (TEXCOORD_0) moved by 2 bytes: accessor.byteOffset + bufferView.byteOffset is
+    # no longer a multiple of 4 (the data moves with it).
+    def view_unaligned(d):
+        v = d["bufferViews"]
+        v[2]["byteOffset"] += 2
+        v[3]["byteOffset"] += 4
+        d["buffers"][0]["byteLength"] += 4
+    b, d = bad_quad()
+    view_unaligned(d)
+    data = bytes(b.data)
+    data = data[:96] + b"\0\0" + data[96:128] + b"\0\0" + data[128:]
+    d["buffers"][0]["uri"] = data_uri(data)
+    write_gltf(TEST, "view_offset_unaligned.gltf", d, b)
+    warnings.append(("view_offset_unaligned.gltf",
+                     "TEXCOORD_0 accessor 2: bufferView 2 byteOffset 98 + accessor byteOffset 0 "
+                     "is not a multiple of the component size 4"))
+    # A normalized u16 TEXCOORD_0 two bytes into its bufferView: aligned to its component size,
+    # not to the 4 bytes glTF asks of vertex attributes.
+    b = Buf()
+    pos = b.vec3(QUAD_P)
+    uv = b.add("H", [0, 0, 0, 65535, 0, 65535, 65535, 0, 65535], U16, "VEC2", 4, 34962,
+               normalized=True)
+    b.accessors[uv]["byteOffset"] = 2
+    prim = {"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": b.indices(QUAD_I),
+            "material": 0}
+    d = doc(b, [{"primitives": [prim]}], [{"mesh": 0}], materials=[emissive()])
+    write_gltf(TEST, "attribute_unaligned.gltf", d, b)
+    warnings.append(("attribute_unaligned.gltf",
+                     "TEXCOORD_0 accessor 1: byteOffset 2 or byteStride 0 of bufferView 1 is not "
+                     "a multiple of 4"))
+    # A GLB whose JSON chunk is not padded to 4 bytes (the BIN chunk follows at once).
+    b, d = bad_quad()
+    js = json.dumps(d, separators=(",", ":"))
+    js += " " * ((3 - len(js)) % 4)  # one byte short of a multiple of 4
+    binb = bytes(b.data) + b"\0" * (-len(b.data) % 4)
+    body = struct.pack("<II", len(js), 0x4E4F534A) + js.encode()
+    body += struct.pack("<II", len(binb), 0x004E4942) + binb
+    with open(os.path.join(TEST, "glb_unpadded_json.glb"), "wb") as f:
+        f.write(b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body)
+    warnings.append(("glb_unpadded_json.glb", "GLB chunk 0 (JSON) length %d is not a multiple of 4"
+                     % len(js)))
+    quad("version_2_1.gltf", lambda d: d["asset"].update(version="2.1"),
+         "asset.version 2.1 is read as glTF 2.0")
+
+    with open(os.path.join(TEST, "WARNINGS.txt"), "w") as f:
+        f.write("# file<TAB>warning substring: files that break a \"must\" of glTF 2.0 which three.js\n")
+        f.write("# and Blender read anyway; gb_scene_load reads them too, with this warning.\n")
+        f.write("# Generated by tools/make_test_scenes.py.\n")
+        for name, sub in warnings:
+            f.write(f"{name}\t{sub}\n")
 
 
 def make_cornell():
@@ -552,4 +813,5 @@ def make_cornell():
 if __name__ == "__main__":
     make_test()
     make_bad()
+    make_lenient()
     make_cornell()

@@ -36,6 +36,9 @@ static const char usage_text[] =
     "      --seed S           random seed (default 0)\n"
     "      --threads N        host threads (default: all cores)\n"
     "      --camera N         which camera of the scene (default 0)\n"
+    "      --light-units U    KHR_lights_punctual intensity as photometric (the glTF spec: point and\n"
+    "                         spot in candela, directional in lux, over 683 lm/W) or radiometric\n"
+    "                         (W/sr, W/m²); default: the scene's extras.light_units, else photometric\n"
     "      --stats OUT.json   write render statistics as one JSON object\n"
     "      --quiet            no progress line or summary\n"
     "      --mode pt|gbgi     integrator (default gbgi)\n"
@@ -80,6 +83,7 @@ typedef struct render_args {
     int quiet;
     int mode_gbgi;
     int help;
+    gb_scene_opts scene;
     gb_gbgi_opts g;
 } render_args;
 
@@ -89,7 +93,7 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE, O_LIGHT_UNITS };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -106,6 +110,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"sharp-indirect", no_argument, 0, O_SHARP},
         {"no-indirect-ring", no_argument, 0, O_NO_RING}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
+        {"light-units", required_argument, 0, O_LIGHT_UNITS},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
@@ -163,6 +168,14 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         case O_CAMERA:
             if (!gb_parse_long(optarg, 0, INT_MAX, &a->camera))
                 return usage_error("--camera must be a non-negative integer, not '%s'", optarg);
+            break;
+        case O_LIGHT_UNITS:
+            if (!strcmp(optarg, "photometric"))
+                a->scene.light_units = GB_LIGHT_UNITS_PHOTOMETRIC;
+            else if (!strcmp(optarg, "radiometric"))
+                a->scene.light_units = GB_LIGHT_UNITS_RADIOMETRIC;
+            else
+                return usage_error("--light-units must be photometric or radiometric, not '%s'", optarg);
             break;
         case O_MODE:
             if (!strcmp(optarg, "pt"))
@@ -275,7 +288,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if (a.out_stats && (st = gb_file_check_writable(a.out_stats)))
         goto done;
 
-    st = a.scene_path ? gb_scene_load(a.scene_path, NULL, &scene) : gb_scene_cornell(&scene);
+    st = a.scene_path ? gb_scene_load(a.scene_path, &a.scene, &scene) : gb_scene_cornell(&scene);
     if (st)
         goto done;
 

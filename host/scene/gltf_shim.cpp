@@ -15,9 +15,23 @@
 // The default material (for primitives without one) is a white-ish dielectric like Blender's
 // and pbrt's defaults: baseColor 0.8, metallic 0, roughness 1, specular 1, ior 1.5.
 //
+// KHR_lights_punctual intensity is read in the spec's photometric units, point and spot in
+// candela and directional in lux, and divided by 683 lm/W (GB_LUMENS_PER_WATT, as Blender's
+// importer and exporter do) into W/sr and W/m² (DESIGN §2). A file written in W/sr says so with
+// scenes[scene].extras.light_units = "radiometric"; gb_scene_opts.light_units (gbgi render
+// --light-units) overrides the file.
+//
 // Validation (every error is GB_GLTF and logged once as "<file>: <object> <index>: <what>"):
-// - before tinygltf (precheck.c): GLB magic/version 2/length <= file size/chunk 0 = JSON and
-//   chunk 1 = BIN inside the file; JSON nesting <= 64 outside strings; at least 4 bytes;
+// - before tinygltf (precheck.c): GLB magic/version 2/length = file size/chunk 0 = JSON and
+//   chunk 1 = BIN inside the file (an unpadded JSON chunk: a warning); JSON nesting <= 64
+//   outside strings; at least 4 bytes;
+// - on the raw JSON (raw_json.c): every integer of the schema (indices, enums, offsets,
+//   lengths, counts) a non-negative integer tinygltf stores without wrapping (an index past
+//   2^31, an offset past 2^64, a negative, fractional or non-numeric one is an error naming
+//   object, index and property; 1.0 and 1e2 are rewritten as integers), aspectRatio > 0,
+//   asset versions strings, a node's matrix with TRS (a warning);
+// - asset: version "<major>.<minor>" with major 2 (a later 2.x: a warning), minVersion <= 2.0
+//   and <= version; extensionsRequired inside extensionsUsed;
 // - files: URIs resolve only inside the scene's folder ("../" or absolute: "URI escapes the
 //   scene's folder"); missing/unreadable/empty buffer files name the buffer and its URI; a
 //   buffer file whose size is not byteLength: "file has N bytes but byteLength is M";
@@ -29,22 +43,27 @@
 // - accessors: index in range, not sparse, expected type (VEC3/VEC2/SCALAR), component type as
 //   glTF allows for the attribute (KHR_mesh_quantization widens it), bufferView and buffer in
 //   range, bufferView inside its buffer, byteStride >= element size and a multiple of the
-//   component size, every element inside its bufferView (overflow-safe);
+//   component size, every element inside its bufferView (overflow-safe), byteOffset a multiple
+//   of the component size (byteOffset + bufferView.byteOffset, and 4-byte alignment of vertex
+//   attributes: one warning);
 // - primitives: POSITION present, NORMAL/TEXCOORD_0 counts equal POSITION's, finite values,
-//   indices < vertex count ("index I (element k) >= N vertices"), triangle lists a multiple of
-//   3, strips and fans converted, points and lines skipped (one warning), unknown modes, material
-//   index in range;
-// - nodes: children and scene roots in range, no cycles, depth <= 1000, <= 2^18 instances and
-//   <= 2^24 triangles/vertices after instancing (counted before any vertex is read), matrix/TRS
-//   arrays of the right length and finite, world coordinates within |1e7| (the voxel keys of
-//   DESIGN §4 cannot represent more); a zero-determinant instance is skipped;
+//   indices < vertex count ("index I (element k) >= N vertices") and not the primitive restart
+//   value, triangle lists a multiple of 3, strips and fans converted, points and lines skipped
+//   (one warning), unknown modes, material index in range;
+// - scenes: at least one, scene in range, roots in range, listed once and not children;
+// - nodes: children in range, no cycles, depth <= 1000, <= 2^18 instances and <= 2^24
+//   triangles/vertices after instancing (counted before any vertex is read), then a tree (one
+//   parent per node, no cycle anywhere); matrix/TRS arrays of the right length and finite, a
+//   matrix's last row 0 0 0 1 (shear: one warning), world coordinates within |1e7| (the voxel
+//   keys of DESIGN §4 cannot represent more); a zero-determinant instance is skipped;
 // - cameras: perspective only ("orthographic cameras are unsupported"), yfov in (0, pi),
-//   aspectRatio >= 0, a non-singular node transform;
-// - lights: known type, intensity and colour finite and >= 0, spot angles
-//   0 <= inner <= outer <= pi/2;
+//   aspectRatio > 0 when given, a non-singular node transform;
+// - lights: known type, intensity and colour finite and >= 0 (colour × intensity <= 1e30 in the
+//   file's units), spot angles 0 <= inner <= outer <= pi/2;
 // - materials: finite factors (baseColor/metallic/roughness/specular/transmission clamped to
 //   [0, 1], ior to >= 1), texture indices, image sources and samplers in range;
-// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536].
+// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536]; light_units
+//   "photometric" or "radiometric".
 // validate.c then drops zero-area triangles (one warning), replaces zero-length normals by the
 // face normal (one warning), fails an empty scene and warns when nothing emits.
 
@@ -140,6 +159,7 @@ struct Ctx {
     std::string last_rel;  // last file tinygltf asked for, relative to base
     std::string image_err; // set by the image loader
     bool quantization = false;
+    gb_light_units light_units = GB_LIGHT_UNITS_PHOTOMETRIC; // resolved: never GB_LIGHT_UNITS_FILE
     size_t texels = 0;       // decoded images so far, against GB_SCENE_MAX_TEXELS
     size_t float_texels = 0; // float textures so far, against 2 × GB_SCENE_MAX_TEXELS
     // output
@@ -162,6 +182,7 @@ struct Ctx {
     std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
     bool warned_ext_tex = false, warned_alpha = false;
+    bool warned_align = false, warned_shear = false;
     ~Ctx()
     {
         for (size_t i = 0; i < texs.n; i++)
@@ -543,6 +564,30 @@ Acc get_accessor(Ctx &c, int ai, const std::string &who, const char *what, Sem s
                            n, who.c_str(), what, ai, a.count, a.byteOffset,
                            over ? "more than " : "", end, a.bufferView, v.byteLength));
     }
+    // glTF 2.0 §3.6.2.4: accessor.byteOffset, and accessor.byteOffset + bufferView.byteOffset,
+    // must be multiples of the component size. The first is an error: three.js builds a typed
+    // array at that offset and fails (RangeError). The second is a warning, as is the rule that
+    // vertex attributes be 4-byte aligned (byteOffset and byteStride multiples of 4): three.js
+    // copies the bufferView out of its buffer first and Blender's importer unpacks bytes, so
+    // both read such files, and so does this loader (every component is read with memcpy).
+    if (a.byteOffset % csize != 0)
+        fail(gb_errorf(GB_GLTF,
+                       "%s: %s: %s accessor %d: byteOffset %zu is not a multiple of the component "
+                       "size %zu",
+                       n, who.c_str(), what, ai, a.byteOffset, csize));
+    if ((v.byteOffset % csize + a.byteOffset % csize) % csize != 0 && !c.warned_align) {
+        c.warned_align = true;
+        gb_warnf("%s: %s: %s accessor %d: bufferView %d byteOffset %zu + accessor byteOffset %zu "
+                 "is not a multiple of the component size %zu (glTF 2.0 requires it; read anyway)",
+                 n, who.c_str(), what, ai, a.bufferView, v.byteOffset, a.byteOffset, csize);
+    }
+    if (sem != SEM_INDICES && (a.byteOffset % 4 != 0 || v.byteStride % 4 != 0) &&
+        !c.warned_align) {
+        c.warned_align = true;
+        gb_warnf("%s: %s: %s accessor %d: byteOffset %zu or byteStride %zu of bufferView %d is "
+                 "not a multiple of 4 (glTF 2.0 aligns vertex attributes to 4 bytes; read anyway)",
+                 n, who.c_str(), what, ai, a.byteOffset, v.byteStride, a.bufferView);
+    }
     r.base = b.data.data() + v.byteOffset + a.byteOffset;
     r.stride = stride;
     return r;
@@ -740,6 +785,14 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
         if (pr.indices < 0)
             return uint32_t(k);
         double v = I.get(k, 0);
+        // glTF 2.0 §3.7.2.1: indices must not hold the largest value of their type, the
+        // primitive restart index of WebGL 2 (three.js would break the triangle there).
+        double restart = I.ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 255.0
+                         : I.ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 65535.0
+                                                                          : 4294967295.0;
+        if (v == restart)
+            fail(gb_errorf(GB_GLTF, "%s: %s: index %.0f (element %zu) is the primitive restart "
+                           "value of %s, which glTF forbids", n, whob, v, k, comp_name(I.ct)));
         if (v >= double(nv))
             fail(gb_errorf(GB_GLTF, "%s: %s: index %.0f (element %zu) >= %zu vertices", n, whob,
                            v, k, nv));
@@ -970,11 +1023,14 @@ void add_light(Ctx &c, int ni, const Mat &M)
             fail(gb_errorf(GB_GLTF, "%s: light %d (node %d): color %g is negative or not finite",
                            n, li, ni, col[k]));
     }
+    // KHR_lights_punctual gives candela (point, spot) and lux (directional); 683 lm/W makes
+    // them W/sr and W/m² (DESIGN §2). The bound applies to the file's number, in either unit.
+    const double per_unit = c.light_units == GB_LIGHT_UNITS_RADIOMETRIC ? 1.0 : GB_LUMENS_PER_WATT;
     for (int k = 0; k < 3; k++) {
         if (!(col[k] * L.intensity <= kMaxRadiance))
             fail(gb_errorf(GB_GLTF, "%s: light %d (node %d): intensity × color %g is beyond %g", n, li, ni,
                            col[k] * L.intensity, kMaxRadiance));
-        g.intensity[k] = float(col[k] * L.intensity);
+        g.intensity[k] = float(col[k] * L.intensity / per_unit);
         g.position[k] = float(M.m[12 + k]);
     }
     double d[3] = {-M.m[8], -M.m[9], -M.m[10]};
@@ -1315,6 +1371,167 @@ int extras_int(Ctx &c, const tinygltf::Value &ex, const char *key, int si, int l
     return int(d);
 }
 
+// scenes[scene].extras.light_units: "photometric" (the spec's candela and lux) or "radiometric"
+// (W/sr and W/m²); absent: photometric.
+gb_light_units extras_light_units(Ctx &c, const tinygltf::Value &ex, int si)
+{
+    if (!ex.IsObject() || !ex.Has("light_units"))
+        return GB_LIGHT_UNITS_PHOTOMETRIC;
+    const tinygltf::Value &v = ex.Get("light_units");
+    if (v.IsString() && v.Get<std::string>() == "photometric")
+        return GB_LIGHT_UNITS_PHOTOMETRIC;
+    if (v.IsString() && v.Get<std::string>() == "radiometric")
+        return GB_LIGHT_UNITS_RADIOMETRIC;
+    fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.light_units must be \"photometric\" or "
+                   "\"radiometric\"", c.name, si));
+}
+
+// A glTF version string (§3.2): two decimal numbers below 10^9 without leading zeros, joined by
+// one dot.
+bool parse_version(const std::string &v, unsigned long *major, unsigned long *minor)
+{
+    unsigned long part[2] = {0, 0};
+    size_t i = 0;
+    for (int k = 0; k < 2; k++) {
+        size_t start = i;
+        while (i < v.size() && v[i] >= '0' && v[i] <= '9' && i - start < 10)
+            part[k] = part[k] * 10 + unsigned(v[i++] - '0');
+        size_t len = i - start;
+        if (len == 0 || len > 9 || (len > 1 && v[start] == '0'))
+            return false;
+        if (k == 0 && (i >= v.size() || v[i++] != '.'))
+            return false;
+    }
+    *major = part[0];
+    *minor = part[1];
+    return i == v.size();
+}
+
+// asset.version and asset.minVersion (§3.2). A malformed version is an error: Blender's
+// importer refuses every version but "2.0". A later 2.x version loads, with a warning: minor
+// versions only add features (§2.2), and minVersion says which ones a reader must have.
+void check_asset(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    const std::string &v = m.asset.version, &mv = m.asset.minVersion;
+    unsigned long major = 0, minor = 0, min_major = 0, min_minor = 0;
+    if (!parse_version(v, &major, &minor))
+        fail(gb_errorf(GB_GLTF, "%s: asset.version \"%s\" is not a glTF version (<major>.<minor>)",
+                       n, v.c_str()));
+    if (major != 2)
+        fail(gb_errorf(GB_GLTF, "%s: asset.version %s is not supported (gbgi reads glTF 2.x)", n,
+                       v.c_str()));
+    if (!mv.empty()) {
+        if (!parse_version(mv, &min_major, &min_minor))
+            fail(gb_errorf(GB_GLTF,
+                           "%s: asset.minVersion \"%s\" is not a glTF version (<major>.<minor>)", n,
+                           mv.c_str()));
+        if (min_major > major || (min_major == major && min_minor > minor))
+            fail(gb_errorf(GB_GLTF, "%s: asset.minVersion %s is greater than asset.version %s", n,
+                           mv.c_str(), v.c_str()));
+        if (min_major != 2 || min_minor != 0)
+            fail(gb_errorf(GB_GLTF, "%s: asset.minVersion %s is not supported (gbgi reads glTF 2.0)",
+                           n, mv.c_str()));
+    }
+    if (minor != 0)
+        gb_warnf("%s: asset.version %s is read as glTF 2.0 (what later minor versions add is "
+                 "ignored)", n, v.c_str());
+}
+
+// Node matrices (§3.5.3): matrix excludes translation, rotation and scale (tinygltf drops them:
+// raw_json.c warns), and must be a TRS product, so its last row is 0 0 0 1 and its columns are
+// orthogonal.
+// - a last row other than 0 0 0 1: an error (a projective node transform has no meaning here,
+//   and three.js and Blender would each drop that row and render something else);
+// - shear (columns not orthogonal): a warning, rendered as written (three.js and Blender
+//   decompose the matrix and lose the shear: the images differ, the file still loads).
+void check_node_matrices(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    for (size_t i = 0; i < m.nodes.size(); i++) {
+        const tinygltf::Node &nd = m.nodes[i];
+        if (nd.matrix.size() != 16)
+            continue;  // node_local() names the wrong length
+        const double *a = nd.matrix.data();
+        // Exporters write float32: 0 and 1 are exact there, 1e-6 leaves room for rounding.
+        if (!(std::fabs(a[3]) <= 1e-6 && std::fabs(a[7]) <= 1e-6 && std::fabs(a[11]) <= 1e-6 &&
+              std::fabs(a[15] - 1.0) <= 1e-6))
+            fail(gb_errorf(GB_GLTF, "%s: node %zu: matrix is not affine: its last row is %g %g %g %g, "
+                           "glTF requires 0 0 0 1", n, i, a[3], a[7], a[11], a[15]));
+        for (int p = 0; p < 3 && !c.warned_shear; p++)
+            for (int q = p + 1; q < 3; q++) {
+                const double *u = a + 4 * p, *w = a + 4 * q;
+                double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+                double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                double lw = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+                if (std::fabs(d) > 1e-4 * lu * lw && !c.warned_shear) {
+                    c.warned_shear = true;
+                    gb_warnf("%s: node %zu: matrix has shear (glTF 2.0 requires a translation × "
+                             "rotation × scale); rendered as written", n, i);
+                }
+            }
+    }
+}
+
+// The node hierarchy must be a set of disjoint strict trees (§3.5.1): no node has two parents,
+// no cycles, and a scene lists only root nodes, each once. Errors: Blender's importer asserts on
+// a second parent, and three.js silently moves the node to its last parent, so readers disagree
+// on what such a file shows. Runs after count_node(), which has bounded shared subtrees
+// ("node instances") and found the cycles reachable from the scene.
+void check_hierarchy(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    const size_t nn = m.nodes.size();
+    std::vector<int> parent(nn, -1);
+    for (size_t i = 0; i < nn; i++)
+        for (int ch : m.nodes[i].children) {
+            if (ch < 0 || size_t(ch) >= nn)
+                fail(gb_errorf(GB_GLTF, "%s: node %zu: child %d does not exist (%zu nodes)", n, i,
+                               ch, nn));
+            int p = parent[size_t(ch)];
+            if (p == int(i))
+                fail(gb_errorf(GB_GLTF, "%s: node %zu lists child %d twice", n, i, ch));
+            if (p >= 0)
+                fail(gb_errorf(GB_GLTF, "%s: node %d has two parents (nodes %d and %zu): the node "
+                               "hierarchy must be a tree", n, ch, p, i));
+            parent[size_t(ch)] = int(i);
+        }
+    // With one parent each, a cycle is a closed walk up the parents: mark each walk's nodes
+    // with its start, and stop at a node finished by an earlier walk.
+    std::vector<size_t> walk(nn, SIZE_MAX);
+    std::vector<char> done(nn, 0);
+    for (size_t i = 0; i < nn; i++) {
+        size_t k = i;
+        while (!done[k] && walk[k] != i) {
+            walk[k] = i;
+            if (parent[k] < 0)
+                break;
+            k = size_t(parent[k]);
+        }
+        if (!done[k] && walk[k] == i && parent[k] >= 0)
+            fail(gb_errorf(GB_GLTF, "%s: node %zu: cycle in the node hierarchy", n, k));
+        for (k = i; !done[k]; k = size_t(parent[k])) {
+            done[k] = 1;
+            if (parent[k] < 0)
+                break;
+        }
+    }
+    for (size_t si = 0; si < m.scenes.size(); si++) {
+        std::vector<char> listed(nn, 0);
+        for (int r : m.scenes[si].nodes) {
+            if (r < 0 || size_t(r) >= nn)
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu: node %d does not exist (%zu nodes)", n, si,
+                               r, nn));
+            if (parent[size_t(r)] >= 0)
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu: node %d is not a root node (it is a child "
+                               "of node %d)", n, si, r, parent[size_t(r)]));
+            if (listed[size_t(r)])
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu lists node %d twice", n, si, r));
+            listed[size_t(r)] = 1;
+        }
+    }
+}
+
 // Parses with tinygltf; on failure turns its message into one that names the object.
 void parse(Ctx &c, tinygltf::Model &model, const uint8_t *data, size_t size, int is_glb)
 {
@@ -1364,12 +1581,19 @@ void parse(Ctx &c, tinygltf::Model &model, const uint8_t *data, size_t size, int
                    err.empty() ? "(no message)" : one_line(err).c_str()));
 }
 
-void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
+void build(Ctx &c, tinygltf::Model &m, gb_scene *s, const gb_scene_opts *opts)
 {
     const char *n = c.name;
+    check_asset(c, m);
     for (const std::string &e : m.extensionsRequired)
         if (!supported(e))
             fail(gb_errorf(GB_GLTF, "%s: required extension %s is not supported", n, e.c_str()));
+    // §3.12: every extensionsRequired entry must be in extensionsUsed (Blender's importer
+    // refuses the file otherwise).
+    for (const std::string &e : m.extensionsRequired)
+        if (std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), e) == m.extensionsUsed.end())
+            fail(gb_errorf(GB_GLTF, "%s: extension %s is in extensionsRequired but not in "
+                           "extensionsUsed", n, e.c_str()));
     for (const std::string &e : m.extensionsUsed) {
         if (e == "KHR_mesh_quantization")
             c.quantization = true;
@@ -1381,10 +1605,13 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
             c.quantization = true;
     for (size_t i = 0; i < m.materials.size(); i++)
         convert_material(c, int(i));
-    // The scene to show: scene, else 0, else (no scenes) every root node.
+    // The scene to show: scene, else 0. A file without scenes is a library of nodes (§3.5.2): it
+    // names nothing to render, and readers differ on what to show (three.js shows nothing).
+    if (m.scenes.empty())
+        fail(gb_errorf(GB_GLTF, "%s: the file has no scenes: nothing to render", n));
     std::vector<int> roots;
     int si = -1;
-    if (!m.scenes.empty()) {
+    {
         si = m.defaultScene >= 0 ? m.defaultScene : 0;
         if (size_t(si) >= m.scenes.size())
             fail(gb_errorf(GB_GLTF, "%s: scene %d does not exist (%zu scenes)", n, si,
@@ -1398,16 +1625,11 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
         s->width = extras_int(c, ex, "width", si, 1, 65536);
         s->height = extras_int(c, ex, "height", si, 1, 65536);
         s->max_depth = extras_int(c, ex, "max_depth", si, 1, 65536);
-    } else {
-        std::vector<char> child(m.nodes.size(), 0);
-        for (const tinygltf::Node &nd : m.nodes)
-            for (int ch : nd.children)
-                if (ch >= 0 && size_t(ch) < m.nodes.size())
-                    child[size_t(ch)] = 1;
-        for (size_t i = 0; i < m.nodes.size(); i++)
-            if (!child[i])
-                roots.push_back(int(i));
+        c.light_units = extras_light_units(c, ex, si);
+        if (opts && opts->light_units != GB_LIGHT_UNITS_FILE)
+            c.light_units = opts->light_units;
     }
+    check_node_matrices(c, m);
     // Size the scene before reading any vertex, so that a small file whose node DAG multiplies
     // a mesh fails at once instead of after seconds of flattening.
     {
@@ -1431,6 +1653,7 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
                            n, total.tris, total.verts, unsigned(GB_SCENE_MAX_TRIANGLES),
                            unsigned(GB_SCENE_MAX_VERTICES)));
     }
+    check_hierarchy(c, m);
     c.on_path.assign(m.nodes.size(), 0);
     for (int r : roots)
         visit(c, r, identity(), 0);
@@ -1479,19 +1702,12 @@ std::string dir_of(const char *path)
 
 }  // namespace
 
-extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, size_t size,
-                                          const char *base_dir, const gb_scene_opts *opts,
-                                          gb_scene **out)
+// gb_scene_load_memory() after the raw checks: tinygltf, then the flattening.
+static gb_status gb_scene_load_checked(const char *name, const void *data, size_t size, int is_glb,
+                                       const char *base_dir, const gb_scene_opts *opts,
+                                       gb_scene **out)
 {
-    (void)opts;
-    *out = nullptr;
-    int is_glb = 0;
-    const uint8_t *json = nullptr;
-    size_t json_len = 0;
-    gb_status st = gb_scene_precheck(name, static_cast<const uint8_t *>(data), size, &is_glb,
-                                     &json, &json_len);
-    if (st)
-        return st;
+    gb_status st = GB_OK;
     if (size > 0xFFFFFFF0u)
         return gb_errorf(GB_GLTF, "%s: file larger than 4 GiB", name);
     gb_scene *s = gb_scene_alloc(name);
@@ -1503,7 +1719,7 @@ extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, si
         c.base = base_dir ? base_dir : "";
         tinygltf::Model model;
         parse(c, model, static_cast<const uint8_t *>(data), size, is_glb);
-        build(c, model, s);
+        build(c, model, s, opts);
     } catch (const LoadError &e) {
         st = e.st;
     } catch (const std::bad_alloc &) {
@@ -1521,6 +1737,59 @@ extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, si
     }
     *out = s;
     return GB_OK;
+}
+
+extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, size_t size,
+                                          const char *base_dir, const gb_scene_opts *opts,
+                                          gb_scene **out)
+{
+    *out = nullptr;
+    if (opts && unsigned(opts->light_units) > GB_LIGHT_UNITS_RADIOMETRIC)
+        return gb_errorf(GB_USAGE, "%s: light_units %d is not a gb_light_units value", name,
+                         int(opts->light_units));
+    int is_glb = 0;
+    const uint8_t *json = nullptr;
+    size_t json_len = 0;
+    gb_status st = gb_scene_precheck(name, static_cast<const uint8_t *>(data), size, &is_glb,
+                                     &json, &json_len);
+    if (st)
+        return st;
+    // Integers tinygltf would misread are checked on the raw JSON; those written as 1.0 or 1e2
+    // come back rewritten, and a GLB is then rebuilt around the new JSON chunk.
+    char *fixed = nullptr;
+    size_t fixed_len = 0;
+    if ((st = gb_scene_check_raw_json(name, json, json_len, &fixed, &fixed_len)))
+        return st;
+    uint8_t *rebuilt = nullptr;
+    if (fixed && !is_glb) {
+        data = fixed;
+        size = fixed_len;
+    } else if (fixed) {
+        const uint8_t *in = static_cast<const uint8_t *>(data);
+        size_t pad = (4 - fixed_len % 4) % 4, rest = size - (20 + json_len);
+        size_t total = 20 + fixed_len + pad + rest;
+        if (total > 0xFFFFFFF0u || !(rebuilt = static_cast<uint8_t *>(gb_malloc(total)))) {
+            gb_free(fixed);
+            return total > 0xFFFFFFF0u ? gb_errorf(GB_GLTF, "%s: file larger than 4 GiB", name)
+                                       : gb_errorf(GB_NOMEM, "%s: out of memory", name);
+        }
+        const uint32_t head[5] = {0x46546C67u, 2u, uint32_t(total), uint32_t(fixed_len + pad),
+                                  0x4E4F534Au};
+        for (int k = 0; k < 5; k++)
+            for (int b = 0; b < 4; b++)
+                rebuilt[4 * k + b] = uint8_t(head[k] >> (8 * b));
+        memcpy(rebuilt + 20, fixed, fixed_len);
+        memset(rebuilt + 20 + fixed_len, ' ', pad);
+        memcpy(rebuilt + 20 + fixed_len + pad, in + 20 + json_len, rest);
+        gb_free(fixed);
+        fixed = nullptr;
+        data = rebuilt;
+        size = total;
+    }
+    st = gb_scene_load_checked(name, data, size, is_glb, base_dir, opts, out);
+    gb_free(fixed);
+    gb_free(rebuilt);
+    return st;
 }
 
 extern "C" gb_status gb_scene_load(const char *path, const gb_scene_opts *opts, gb_scene **out)

@@ -56,6 +56,11 @@ gb_status gb_scene_precheck(const char *name, const uint8_t *data, size_t size, 
         if (length > size)
             return gb_errorf(GB_GLTF, "%s: GLB length %u exceeds the file size %zu", name, length,
                              size);
+        /* The header's length is the file's (GLB §4.2); Blender's importer refuses a file with
+         * bytes after it, which tinygltf would silently ignore. */
+        if (length < size)
+            return gb_errorf(GB_GLTF, "%s: GLB length %u is less than the file size %zu (bytes "
+                             "after the GLB)", name, length, size);
         if (length < 20)
             return gb_errorf(GB_GLTF, "%s: GLB length %u is smaller than its header", name,
                              length);
@@ -64,6 +69,12 @@ gb_status gb_scene_precheck(const char *name, const uint8_t *data, size_t size, 
         if (c0_len < 4 || (uint64_t)c0_len + 20u > length)
             return gb_errorf(GB_GLTF, "%s: GLB chunk 0 length %u exceeds the GLB length %u", name,
                              c0_len, length);
+        /* Chunks must end on 4-byte boundaries (GLB §4.4: the JSON padded with spaces). A
+         * warning: three.js and Blender's importer read an unpadded JSON chunk, and so does
+         * tinygltf (chunk 1 then starts where chunk 0 ends). */
+        if (c0_len % 4 != 0)
+            gb_warnf("%s: GLB chunk 0 (JSON) length %u is not a multiple of 4 (glTF pads it with "
+                     "spaces); read anyway", name, c0_len);
         uint64_t end0 = (uint64_t)c0_len + 20u;
         if (end0 < length) {
             if (end0 + 8u > length)

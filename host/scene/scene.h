@@ -25,8 +25,10 @@ typedef struct gb_texture {
 
 enum { GB_LIGHT_POINT = 0, GB_LIGHT_SPOT = 1, GB_LIGHT_DIRECTIONAL = 2 };
 
-/* A KHR_lights_punctual light in world space (DESIGN §2: point/spot intensity is radiant
- * intensity in W/sr, directional is irradiance in W/m²; colour × intensity, no lumen conversion). */
+/* A KHR_lights_punctual light in world space, in radiometric units (DESIGN §2): point and spot
+ * intensity is radiant intensity in W/sr, directional is irradiance in W/m², colour × intensity.
+ * The file gives them in the spec's photometric units (candela, lux), divided here by
+ * GB_LUMENS_PER_WATT, unless it is read with GB_LIGHT_UNITS_RADIOMETRIC. */
 typedef struct gb_light {
     uint32_t type;           /* GB_LIGHT_* */
     float position[3];
@@ -66,8 +68,21 @@ typedef struct gb_scene {
     float bounds_min[3], bounds_max[3];
 } gb_scene;
 
+/* Luminous efficacy that turns KHR_lights_punctual's photometric units into radiometric ones
+ * (W/sr = cd / 683, W/m² = lux / 683): the constant of Blender's glTF importer and exporter, the
+ * peak of the photopic curve at 555 nm. */
+#define GB_LUMENS_PER_WATT 683.0
+
+/* How the intensity of KHR_lights_punctual lights is read. */
+typedef enum gb_light_units {
+    GB_LIGHT_UNITS_FILE = 0,    /* as scenes[scene].extras.light_units says, else photometric */
+    GB_LIGHT_UNITS_PHOTOMETRIC, /* the glTF spec: point and spot in candela, directional in lux */
+    GB_LIGHT_UNITS_RADIOMETRIC  /* W/sr and W/m², as gbgi's own scenes were once written */
+} gb_light_units;
+
+/* Loader options; NULL means all defaults. */
 typedef struct gb_scene_opts {
-    int reserved; /* no options yet; pass NULL */
+    gb_light_units light_units; /* overrides the file's extras unless GB_LIGHT_UNITS_FILE */
 } gb_scene_opts;
 
 /* Loads a glTF 2.0 file (.gltf with external or data-URI buffers, or .glb), validates it and

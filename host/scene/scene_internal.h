@@ -41,6 +41,17 @@ gb_status gb_scene_precheck(const char *name, const uint8_t *data, size_t size, 
 /* Checks only the JSON nesting depth (outside strings). */
 gb_status gb_scene_check_json_depth(const char *name, const uint8_t *json, size_t len);
 
+/* Checks the integer properties of the glTF 2.0 schema (indices, enums, byte offsets, lengths,
+ * counts) and a perspective camera's aspectRatio on the raw JSON, where tinygltf would wrap them
+ * around or drop them (raw_json.c). GB_GLTF naming the object, its index and the property
+ * for a value that is not a non-negative integer in range. When an integer is written as a
+ * decimal or with an exponent ("1.0", "1e2", which glTF allows and tinygltf drops), *fixed gets
+ * the JSON with such values written as plain integers (gb_malloc, *fixed_len bytes, the caller
+ * frees it); otherwise *fixed is NULL. Warns about a node with both matrix and TRS, whose TRS
+ * tinygltf drops. Malformed JSON passes unchanged, for tinygltf to report. */
+gb_status gb_scene_check_raw_json(const char *name, const uint8_t *json, size_t len, char **fixed,
+                                      size_t *fixed_len);
+
 /* Finishes a flattened scene in place: replaces zero-length normals by the face normal (one
  * warning), drops degenerate triangles (one warning with the count), checks coordinates against
  * GB_SCENE_MAX_COORD, computes the bounds, fails on an empty scene, synthesises a camera when

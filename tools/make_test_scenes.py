@@ -739,6 +739,13 @@ def make_lenient():
                      % len(js)))
     quad("version_2_1.gltf", lambda d: d["asset"].update(version="2.1"),
          "asset.version 2.1 is read as glTF 2.0")
+    def zero_column(d):
+        d["nodes"].append({"mesh": 0, "matrix": [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]})
+        d["scenes"][0]["nodes"].append(1)
+    quad("matrix_zero_column.gltf", zero_column,
+         "node 1: matrix column 0 is zero (glTF 2.0 gives zero scale with scale, not matrix)")
+    quad("rotation_not_unit.gltf", lambda d: d["nodes"][0].update(rotation=[0, 0, 0, 2]),
+         "node 0: rotation quaternion has length 2, not 1; normalised")
 
     with open(os.path.join(TEST, "WARNINGS.txt"), "w") as f:
         f.write("# file<TAB>warning substring: files that break a \"must\" of glTF 2.0 which three.js\n")

@@ -54,7 +54,8 @@
 // - nodes: children in range, no cycles, depth <= 1000, <= 2^18 instances and <= 2^24
 //   triangles/vertices after instancing (counted before any vertex is read), then a tree (one
 //   parent per node, no cycle anywhere); matrix/TRS arrays of the right length and finite, a
-//   matrix's last row 0 0 0 1 (shear: one warning), world coordinates within |1e7| (the voxel
+//   matrix's last row 0 0 0 1 (shear or a zero column: one warning), a unit rotation
+//   quaternion (else one warning, normalised), world coordinates within |1e7| (the voxel
 //   keys of DESIGN §4 cannot represent more); a zero-determinant instance is skipped;
 // - cameras: perspective only ("orthographic cameras are unsupported"), yfov in (0, pi),
 //   aspectRatio > 0 when given, a non-singular node transform;
@@ -182,7 +183,7 @@ struct Ctx {
     std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
     bool warned_ext_tex = false, warned_alpha = false;
-    bool warned_align = false, warned_shear = false;
+    bool warned_align = false, warned_shear = false, warned_quat = false;
     ~Ctx()
     {
         for (size_t i = 0; i < texs.n; i++)
@@ -654,6 +655,13 @@ Mat node_local(Ctx &c, int ni)
         if (!(l > 1e-12))
             fail(gb_errorf(GB_GLTF, "%s: node %d: rotation quaternion has zero length", n, ni));
         l = std::sqrt(l);
+        // §3.5.3: the quaternion must be unit. A warning: three.js and Blender read others (the
+        // glTF-Validator allows 5e-4 of float rounding), and dividing by the length keeps the
+        // rotation the file meant.
+        if (std::fabs(l - 1.0) > 5e-4 && !c.warned_quat) {
+            c.warned_quat = true;
+            gb_warnf("%s: node %d: rotation quaternion has length %g, not 1; normalised", n, ni, l);
+        }
         for (double &x : q)
             x /= l;
     }
@@ -1440,11 +1448,13 @@ void check_asset(Ctx &c, const tinygltf::Model &m)
 
 // Node matrices (§3.5.3): matrix excludes translation, rotation and scale (tinygltf drops them:
 // raw_json.c warns), and must be a TRS product, so its last row is 0 0 0 1 and its columns are
-// orthogonal.
+// orthogonal, none of them zero.
 // - a last row other than 0 0 0 1: an error (a projective node transform has no meaning here,
 //   and three.js and Blender would each drop that row and render something else);
 // - shear (columns not orthogonal): a warning, rendered as written (three.js and Blender
-//   decompose the matrix and lose the shear: the images differ, the file still loads).
+//   decompose the matrix and lose the shear: the images differ, the file still loads);
+// - a zero column: a warning (the spec keeps zero scale to `scale`; three.js and Blender read
+//   a zero scale, and the instance is skipped as every zero-determinant one is).
 void check_node_matrices(Ctx &c, const tinygltf::Model &m)
 {
     const char *n = c.name;
@@ -1458,6 +1468,12 @@ void check_node_matrices(Ctx &c, const tinygltf::Model &m)
               std::fabs(a[15] - 1.0) <= 1e-6))
             fail(gb_errorf(GB_GLTF, "%s: node %zu: matrix is not affine: its last row is %g %g %g %g, "
                            "glTF requires 0 0 0 1", n, i, a[3], a[7], a[11], a[15]));
+        for (int p = 0; p < 3 && !c.warned_shear; p++)
+            if (a[4 * p] == 0.0 && a[4 * p + 1] == 0.0 && a[4 * p + 2] == 0.0) {
+                c.warned_shear = true;
+                gb_warnf("%s: node %zu: matrix column %d is zero (glTF 2.0 gives zero scale with "
+                         "scale, not matrix); the node is not rendered", n, i, p);
+            }
         for (int p = 0; p < 3 && !c.warned_shear; p++)
             for (int q = p + 1; q < 3; q++) {
                 const double *u = a + 4 * p, *w = a + 4 * q;

@@ -2,6 +2,8 @@
 # glTF loader, validation and the built-in Cornell box (host only). The scenes it loads are in
 # scenes/test/ and scenes/bad/ (written by tools/make_test_scenes.py).
 gb_add_test(scene SOURCES test_scene.c LABELS cpu TIMEOUT 120)
+# Khronos glTF-Sample-Models (scenes/khronos/): each loads or is refused with its reason.
+gb_add_test(khronos SOURCES test_khronos.c LABELS cpu TIMEOUT 120)
 
 # libFuzzer harness over the loader (tests/fuzz/README.md). It compiles the loader's own sources
 # with coverage instrumentation instead of linking gb_core, so only clang is needed.

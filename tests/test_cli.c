@@ -18,6 +18,7 @@
 #include "core/file.h"
 #include "image/exr.h"
 #include "support/cli_run.h"
+#include "support/scene_files.h"
 
 #define run gb_test_run
 #define slurp gb_test_slurp
@@ -195,12 +196,6 @@ static void test_cli_interrupt_and_resume(void **state)
     assert_true(no_tmp_files());
 }
 
-static const char *source_dir(void)
-{
-    const char *s = getenv("GBGI_SOURCE_DIR");
-    return s && *s ? s : GB_SOURCE_DIR;
-}
-
 /* A number of a `gbgi compare --json` answer ("mean_ratio", "max_abs_diff"). */
 static double json_number(const char *json, const char *key)
 {
@@ -219,7 +214,7 @@ static double json_number(const char *json, const char *key)
 static void test_cli_light_units(void **state)
 {
     (void)state;
-    const char *src = source_dir();
+    const char *src = gb_test_source_dir();
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "render %s/scenes/test/point_cd.gltf --mode pt -o cd.exr --width 16 "
              "--height 16 --spp 4 --quiet", src);

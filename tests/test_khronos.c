@@ -18,32 +18,18 @@
 #include "core/log.h"
 #include "image/film.h"
 #include "scene/scene.h"
+#include "support/scene_files.h"
 #include "trace/render.h"
 #include "trace/tracer.h"
 
 static char g_log[16384];
 
-static const char *source_dir(void)
-{
-    const char *s = getenv("GBGI_SOURCE_DIR");
-    return s && *s ? s : GB_SOURCE_DIR;
-}
-
 /* Loads scenes/khronos/<file> with the log captured into g_log. */
 static gb_status load(const char *file, gb_scene **out)
 {
     char path[4096];
-    snprintf(path, sizeof path, "%s/scenes/khronos/%s", source_dir(), file);
-    memset(g_log, 0, sizeof g_log);
-    FILE *log = fmemopen(g_log, sizeof g_log - 1, "w");
-    assert_non_null(log);
-    gb_log_set_stream(log);
-    gb_log_clear_last_error();
-    gb_status st = gb_scene_load(path, NULL, out);
-    fflush(log);
-    gb_log_set_stream(NULL);
-    fclose(log);
-    return st;
+    gb_test_scene_path(path, sizeof path, "khronos", file);
+    return gb_test_load_logged(path, NULL, out, g_log, sizeof g_log);
 }
 
 /* What each model is expected to give. Loaded: its triangle count after flattening (every
@@ -96,13 +82,8 @@ static void render_lit(gb_scene *s, const char *file)
     p->intensity[0] = p->intensity[1] = p->intensity[2] = 1.0f;
     gb_tracer *tr = NULL;
     assert_int_equal(gb_tracer_create(s, &tr), GB_OK);
-    gb_render_opts o = {0};
-    o.width = o.height = 24;
-    o.spp = 8;
-    o.max_depth = 2;
-    o.threads = 2;
-    o.seed = 1;
-    o.quiet = 1;
+    const gb_render_opts o = {.width = 24, .height = 24, .spp = 8, .max_depth = 2, .threads = 2,
+                              .seed = 1, .quiet = 1};
     gb_film film;
     assert_int_equal(gb_film_init(&film, o.width, o.height), GB_OK);
     gb_render_stats st;

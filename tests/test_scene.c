@@ -20,20 +20,11 @@
 #include "core/alloc.h"
 #include "core/log.h"
 #include "scene/scene.h"
+#include "support/scene_files.h"
+
+#define path_of gb_test_scene_path
 
 static char g_log[65536];
-static FILE *g_log_stream;
-
-static const char *source_dir(void)
-{
-    const char *s = getenv("GBGI_SOURCE_DIR");
-    return s && *s ? s : GB_SOURCE_DIR;
-}
-
-static void path_of(char *out, size_t n, const char *sub, const char *file)
-{
-    snprintf(out, n, "%s/scenes/%s/%s", source_dir(), sub, file);
-}
 
 /* Loads scenes/<sub>/<file> with opts and the log captured into g_log. */
 static gb_status load_opts(const char *sub, const char *file, const gb_scene_opts *opts,
@@ -41,21 +32,41 @@ static gb_status load_opts(const char *sub, const char *file, const gb_scene_opt
 {
     char path[4096];
     path_of(path, sizeof path, sub, file);
-    memset(g_log, 0, sizeof g_log);
-    g_log_stream = fmemopen(g_log, sizeof g_log - 1, "w");
-    assert_non_null(g_log_stream);
-    gb_log_set_stream(g_log_stream);
-    gb_log_clear_last_error();
-    gb_status st = gb_scene_load(path, opts, out);
-    fflush(g_log_stream);
-    gb_log_set_stream(NULL);
-    fclose(g_log_stream);
-    return st;
+    return gb_test_load_logged(path, opts, out, g_log, sizeof g_log);
 }
 
 static gb_status load(const char *sub, const char *file, gb_scene **out)
 {
     return load_opts(sub, file, NULL, out);
+}
+
+/* A table file of scenes/<sub>/, opened for next_row(). */
+static FILE *open_table(const char *sub, const char *file)
+{
+    char path[4096];
+    path_of(path, sizeof path, sub, file);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    return f;
+}
+
+/* The next row of a table file (scenes/bad/EXPECTED.txt, scenes/test/WARNINGS.txt: n columns
+ * separated by TABs, '#' starts a comment line) in col; 0 at the end of the file. */
+static int next_row(FILE *f, char *line, int size, char **col, int n)
+{
+    while (fgets(line, size, f)) {
+        if (line[0] == '#' || line[0] == '\n')
+            continue;
+        line[strcspn(line, "\r\n")] = '\0';
+        col[0] = line;
+        for (int k = 1; k < n; k++) {
+            col[k] = strchr(col[k - 1], '\t');
+            assert_non_null(col[k]);
+            *col[k]++ = '\0';
+        }
+        return 1;
+    }
+    return 0;
 }
 
 static gb_scene *load_ok(const char *sub, const char *file)
@@ -396,7 +407,7 @@ static void test_gltf_light_units(void **st)
         gb_scene_free(s);
     }
     gb_scene *s = NULL;
-    gb_scene_opts bad = {(gb_light_units)7};
+    gb_scene_opts bad = {7};
     assert_int_equal(load_opts("test", "lights.gltf", &bad, &s), GB_USAGE);
     assert_null(s);
 }
@@ -415,18 +426,12 @@ static void test_gltf_integers_as_decimals(void **st)
 static void test_gltf_lenient_inputs_warn(void **st)
 {
     (void)st;
-    char path[4096], line[1024];
-    path_of(path, sizeof path, "test", "WARNINGS.txt");
-    FILE *f = fopen(path, "r");
-    assert_non_null(f);
+    char line[1024];
+    FILE *f = open_table("test", "WARNINGS.txt");
     int checked = 0;
-    while (fgets(line, sizeof line, f)) {
-        if (line[0] == '#' || line[0] == '\n')
-            continue;
-        line[strcspn(line, "\r\n")] = '\0';
-        char *file = line, *sub = strchr(file, '\t');
-        assert_non_null(sub);
-        *sub++ = '\0';
+    char *col[2];
+    while (next_row(f, line, sizeof line, col, 2)) {
+        const char *file = col[0], *sub = col[1];
         gb_scene *s = NULL;
         gb_status got = load("test", file, &s);
         if (got != GB_OK)
@@ -598,21 +603,12 @@ static void test_cornell_gltf_matches_builtin(void **st)
 static void test_gltf_rejects_bad_inputs(void **st)
 {
     (void)st;
-    char path[4096], line[1024];
-    path_of(path, sizeof path, "bad", "EXPECTED.txt");
-    FILE *f = fopen(path, "r");
-    assert_non_null(f);
+    char line[1024];
+    FILE *f = open_table("bad", "EXPECTED.txt");
     int checked = 0;
-    while (fgets(line, sizeof line, f)) {
-        if (line[0] == '#' || line[0] == '\n')
-            continue;
-        line[strcspn(line, "\r\n")] = '\0';
-        char *file = line, *status = strchr(file, '\t');
-        assert_non_null(status);
-        *status++ = '\0';
-        char *sub = strchr(status, '\t');
-        assert_non_null(sub);
-        *sub++ = '\0';
+    char *col[3];
+    while (next_row(f, line, sizeof line, col, 3)) {
+        const char *file = col[0], *status = col[1], *sub = col[2];
         gb_scene *s = (gb_scene *)&checked; /* must be reset to NULL */
         gb_status got = load("bad", file, &s);
         if (strcmp(gb_status_name(got), status) != 0 || !strstr(gb_log_last_error(), sub))

@@ -1643,7 +1643,7 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s, const gb_scene_opts *opts)
         s->max_depth = extras_int(c, ex, "max_depth", si, 1, 65536);
         c.light_units = extras_light_units(c, ex, si);
         if (opts && opts->light_units != GB_LIGHT_UNITS_FILE)
-            c.light_units = opts->light_units;
+            c.light_units = gb_light_units(opts->light_units);
     }
     check_node_matrices(c, m);
     // Size the scene before reading any vertex, so that a small file whose node DAG multiplies
@@ -1760,9 +1760,9 @@ extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, si
                                           gb_scene **out)
 {
     *out = nullptr;
-    if (opts && unsigned(opts->light_units) > GB_LIGHT_UNITS_RADIOMETRIC)
-        return gb_errorf(GB_USAGE, "%s: light_units %d is not a gb_light_units value", name,
-                         int(opts->light_units));
+    if (opts && opts->light_units > GB_LIGHT_UNITS_RADIOMETRIC)
+        return gb_errorf(GB_USAGE, "%s: light_units %u is not a gb_light_units value", name,
+                         unsigned(opts->light_units));
     int is_glb = 0;
     const uint8_t *json = nullptr;
     size_t json_len = 0;

@@ -417,6 +417,17 @@ static void check_number(json_scan *sc, json_field f, size_t at, size_t len)
 
 static void scan_value(json_scan *sc, json_kind kind, json_field field, int want);
 
+/* After a member or an element: 1 on ',' (another one follows), 0 on the closing bracket, or
+ * on malformed JSON (then sc->stop is set). */
+static int scan_next(json_scan *sc, uint8_t close)
+{
+    skip_ws(sc);
+    if (!sc->stop && sc->i < sc->n && (sc->s[sc->i] == ',' || sc->s[sc->i] == close))
+        return sc->s[sc->i++] == ',';
+    sc->stop = 1;
+    return 0;
+}
+
 static const json_rule *rule_of(json_kind parent, const char *key)
 {
     for (size_t r = 0; r < sizeof k_rules / sizeof k_rules[0]; r++)
@@ -437,15 +448,22 @@ static int push(json_scan *sc)
     return 1;
 }
 
+/* Enters an object or array at its opening bracket: 1 when members or elements follow (a path
+ * frame is pushed for them), 0 when it is empty (closed already) or too deep. */
+static int scan_open(json_scan *sc, uint8_t close)
+{
+    sc->i++;
+    skip_ws(sc);
+    if (sc->i < sc->n && sc->s[sc->i] == close) {
+        sc->i++;
+        return 0;
+    }
+    return push(sc);
+}
+
 static void scan_object(json_scan *sc, json_kind kind)
 {
-    sc->i++; /* '{' */
-    skip_ws(sc);
-    if (sc->i < sc->n && sc->s[sc->i] == '}') {
-        sc->i++;
-        return;
-    }
-    if (!push(sc))
+    if (!scan_open(sc, '}'))
         return;
     json_frame *f = &sc->path[sc->depth - 1];
     int matrix = 0, trs = 0;
@@ -483,20 +501,8 @@ static void scan_object(json_scan *sc, json_kind kind)
             }
         }
         scan_value(sc, child, field, want);
-        skip_ws(sc);
-        if (sc->stop || sc->i >= sc->n) {
-            sc->stop = 1;
+        if (!scan_next(sc, '}'))
             break;
-        }
-        if (sc->s[sc->i] == ',') {
-            sc->i++;
-            continue;
-        }
-        if (sc->s[sc->i] == '}') {
-            sc->i++;
-            break;
-        }
-        sc->stop = 1;
     }
     if (matrix && trs && !sc->stop && !sc->warned_matrix_trs) {
         sc->warned_matrix_trs = 1;
@@ -509,13 +515,7 @@ static void scan_object(json_scan *sc, json_kind kind)
 
 static void scan_array(json_scan *sc, json_kind elem)
 {
-    sc->i++; /* '[' */
-    skip_ws(sc);
-    if (sc->i < sc->n && sc->s[sc->i] == ']') {
-        sc->i++;
-        return;
-    }
-    if (!push(sc))
+    if (!scan_open(sc, ']'))
         return;
     json_frame *f = &sc->path[sc->depth - 1];
     json_field field = elem == K_INDEX_ARRAY ? F_INDEX : F_NONE;
@@ -523,20 +523,8 @@ static void scan_array(json_scan *sc, json_kind elem)
     for (long k = 0; !sc->stop; k++) {
         f->index = k;
         scan_value(sc, child, field, WANT_ANY);
-        skip_ws(sc);
-        if (sc->stop || sc->i >= sc->n) {
-            sc->stop = 1;
+        if (!scan_next(sc, ']'))
             break;
-        }
-        if (sc->s[sc->i] == ',') {
-            sc->i++;
-            continue;
-        }
-        if (sc->s[sc->i] == ']') {
-            sc->i++;
-            break;
-        }
-        sc->stop = 1;
     }
     sc->depth--;
 }

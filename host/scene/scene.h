@@ -77,12 +77,12 @@ typedef struct gb_scene {
 typedef enum gb_light_units {
     GB_LIGHT_UNITS_FILE = 0,    /* as scenes[scene].extras.light_units says, else photometric */
     GB_LIGHT_UNITS_PHOTOMETRIC, /* the glTF spec: point and spot in candela, directional in lux */
-    GB_LIGHT_UNITS_RADIOMETRIC  /* W/sr and W/m², as gbgi's own scenes were once written */
+    GB_LIGHT_UNITS_RADIOMETRIC  /* W/sr and W/m², for files written in those units */
 } gb_light_units;
 
 /* Loader options; NULL means all defaults. */
 typedef struct gb_scene_opts {
-    gb_light_units light_units; /* overrides the file's extras unless GB_LIGHT_UNITS_FILE */
+    uint32_t light_units; /* gb_light_units: overrides the file's extras unless GB_LIGHT_UNITS_FILE */
 } gb_scene_opts;
 
 /* Loads a glTF 2.0 file (.gltf with external or data-URI buffers, or .glb), validates it and

@@ -622,13 +622,14 @@ static void test_gltf_rejects_bad_inputs(void **st)
 }
 
 /* Allocation failure at every allocation of a load ends in GB_NOMEM, no leak (asan). Each
- * scene covers other arrays: textures, cameras, lights, materials, GLB, fix-ups. */
+ * scene covers other arrays: textures, cameras, lights, materials, GLB, fix-ups, the JSON and
+ * GLB rewritten for integers written as decimals. */
 static void test_gltf_fault_injection(void **st)
 {
     (void)st;
     static const char *const files[] = {"textured.gltf", "cameras.gltf", "lights.gltf",
                                          "materials.gltf", "quad_u32.glb", "fixups.gltf",
-                                         "hierarchy.gltf"};
+                                         "hierarchy.gltf", "integers_as_decimals.glb"};
     gb_log_set_level(GB_LOG_ERROR);
     FILE *null = fopen("/dev/null", "w");
     gb_log_set_stream(null);

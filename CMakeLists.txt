@@ -39,3 +39,10 @@ enable_testing()
 add_subdirectory(kernels)
 add_subdirectory(host)
 add_subdirectory(tests)
+
+# cmake --install: the program, its manual page and its bash completion where Debian expects
+# them (bin/, share/man/man1/, share/bash-completion/completions/; tests/docs.cmake checks).
+include(GNUInstallDirs)
+install(TARGETS gbgi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES docs/gbgi.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES tools/bash-completion/gbgi DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)

@@ -194,7 +194,7 @@ static void test_gbgi_furnace_rho_099(void **state)
  * Each voxel on the sheet holds records of both faces, so this tests the coverage of light
  * samples, the records' own frames in the transfer and the turned, separately clamped indirect
  * vectors (common/gbgi.h). Measured: 1.008; 0.852 with the plain average of irradiance
- * vectors over differently facing records (session 6's build), 0.904 with the coverage, own
+ * vectors over differently facing records (commit c688b13), 0.904 with the coverage, own
  * frames and turned but world-direction indirect vectors. pt: 0.9996. Mean over the central
  * 12×12 pixels (all on the sheet), 32 spp at 32²; the same tolerance as the furnace at
  * ρ = 0.9 (2%). */
@@ -268,10 +268,10 @@ static void test_gbgi_ring_lowers_error_under_sky(void **state)
 
 /* Lambertian Cornell box at 32×32: gbgi at 64 spp against pt at 64 spp, both against a
  * 1024-spp pt reference, summed over six seeds. "Well below" here means gbgi's relMSE is under
- * 0.4 of pt's (measured 0.28 since session 11's ring, which spans a third of the box at this
- * size; 0.24 before it; 0.27 after session 5's emission rays and neighbourhood average of the
- * indirect light, 0.41 before them, when the bound was a half). One seed is not
- * enough: at low spp a single bright path that a voxel
+ * 0.4 of pt's (measured 0.28 since the ring of commit 78508dc, which spans a third of the box at
+ * this size; 0.24 before it; 0.27 after the emission rays and neighbourhood average of the
+ * indirect light of commits 7090b51 and eaab3a0, 0.41 before them, when the bound was a half).
+ * One seed is not enough: at low spp a single bright path that a voxel
  * shares moves gbgi's relMSE by 3× from seed to seed. */
 static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
 {
@@ -509,7 +509,7 @@ static void test_gbgi_specular_scene_close_to_pt(void **state)
 /* The Cornell box with floor and three walls of rough metal (roughness 0.45, GGX α 0.2; the
  * ceiling and blocks white): gbgi's relMSE at equal spp below pt's (64 spp, against a 1024-spp
  * pt reference, summed over two seeds). Mostly glossy vertices continue the chain (measured:
- * 0.29 of pt's, host and device); voxelised (--glossy-voxels, as before session 10), sharing
+ * 0.29 of pt's, host and device); voxelised (--glossy-voxels, as before commit e44f9ee), sharing
  * samples across ω_o through the gather made fireflies: 4.6× pt's. */
 static void test_gbgi_metal_room_below_pt(void **state)
 {

@@ -109,7 +109,7 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
-    a->mode_gbgi = 1; /* gbgi reaches pt's error sooner on every suite scene (README, session 4) */
+    a->mode_gbgi = 1; /* gbgi reaches pt's error sooner on every suite scene (docs/MEASUREMENTS.md, commit e200159) */
     a->spp = -1;
     a->width = a->height = a->max_depth = -1;
     optind = 0; /* glibc: full re-initialisation, so the command can be parsed more than once */

@@ -148,7 +148,7 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
  * emitter of the usual glTF kind, a sky dome): a path ends there, with no record. Such records
  * shared their light samples with nobody (their voxels hold only their material) and cost a
  * shadow ray, a continuation and a voxel each: under a sky dome, most continuations ended on
- * it (session 10: 1.45M records and 92k voxels for 1M samples of a 128² view). */
+ * it (before commit 1bc6620: 1.45M records and 92k voxels for 1M samples of a 128² view). */
 GB_FN int gb_bsdf_scatters(const gb_bsdf *b)
 {
     return gb_bsdf_has_spec(b) || gb_bsdf_w_glass(b) > 0.0f || gb_bsdf_has_diffuse(b);

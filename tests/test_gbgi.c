@@ -20,6 +20,7 @@
 #include "graph/gbgi.h"
 #include "image/film.h"
 #include "image/metrics.h"
+#include "scene/environment.h"
 #include "support/scene_build.h"
 #ifdef GB_TEST_DEVICE
 #include "support/cl_fixture.h"
@@ -1049,6 +1050,155 @@ static void test_gbgi_emit_rays_as_pt(void **state)
     gb_sb_free(s);
 }
 
+/* ---- The environment light (scene/environment.h) in gbgi ---- */
+
+/* The Lambertian plane of test_pt.c (2 km square, seen straight down from 1 m): it sees only the
+ * sky, so its radiance is ρ/π·E everywhere, E its irradiance. */
+static gb_scene *env_plane_scene(float rho)
+{
+    gb_scene *s = gb_sb_new();
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(rho, rho, rho, 0, 0, 0, 0));
+    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
+    gb_sb_quad(s, f0, f1, f2, f3, m);
+    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
+    gb_sb_camera(s, cam, fwd, up, 1.0f);
+    gb_sb_finish(s);
+    return s;
+}
+
+/* E of the plane under e by the midpoint rule (test_pt.c's sky_irradiance), channel mean. */
+static double env_plane_irradiance(const gb_environment *e)
+{
+    const int nt = 1500, np = 3000;
+    double E = 0.0;
+    for (int it = 0; it < nt; it++) {
+        double th = 0.5 * M_PI * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * M_PI / nt) * (2.0 * M_PI / np);
+        for (int ip = 0; ip < np; ip++) {
+            double ph = 2.0 * M_PI * (ip + 0.5) / np;
+            gb_vec3 l = gb_environment_eval(e, gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph))));
+            E += (l.x + l.y + l.z) / 3.0 * w;
+        }
+    }
+    return E;
+}
+
+/* A plane under a sky sees nothing but the sky, so voxels that share light samples and
+ * continuations share them with records lit alike: gbgi's mean is ρ/π·E as pt's is, under a
+ * uniform sky (E = π·L: ρ·L) and under the test sky map (its sun, turned 30°). gbgi's pixels
+ * share samples, so its noise is estimated from the spread of the means of 4 seeds (16 spp,
+ * 32²; measured: each seed within 1.1% of the exact value, the four −0.43% and −0.25% (1.3
+ * standard errors), sixteen +0.02% and −0.07%); the bound is 4 standard errors of the mean
+ * and 1%. */
+static void test_gbgi_env_plane_under_sky(void **state)
+{
+    NEED_DEVICE(state);
+    for (int map = 0; map < 2; map++) {
+        gb_scene *s = env_plane_scene(0.6f);
+        float *sky = gb_sb_sky_texels(64, 32);
+        const float L[3] = {1.0f, 1.0f, 1.0f};
+        if (map)
+            gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, 30.0f);
+        else
+            gb_sb_environment(s, 0, 0, NULL, L, 1.0f, 0.0f);
+        double expect = 0.6 / M_PI * env_plane_irradiance(s->env), m = 0.0, m2 = 0.0;
+        const int seeds = 4;
+        for (uint64_t seed = 1; seed <= (uint64_t)seeds; seed++) {
+            gb_render_opts o;
+            base_opts(&o, 32, 32, 16, 32, seed);
+            gb_gbgi_opts g;
+            gbgi_defaults(&g);
+            g.round_spp = 16;
+            float *gi = render(s, &o, &g, NULL);
+            double v = mean_of(gi, 32 * 32);
+            m += v / seeds;
+            m2 += v * v / seeds;
+            free(gi);
+        }
+        double se = sqrt(fmax(m2 - m * m, 0.0) / (seeds - 1));
+        printf("gbgi plane under %s: mean %.5f over %d seeds (se %.5f), exact %.5f\n",
+               map ? "the sky map" : "a uniform sky", m, seeds, se, expect);
+        assert_true(fabs(m - expect) < 4.0 * se + 1e-6);
+        assert_true(fabs(m / expect - 1.0) < 0.01);
+        free(sky);
+        gb_sb_free(s);
+    }
+}
+
+/* An outdoor scene: a grey ground, two boxes, under the test sky (sun 35° up). */
+static void env_box(gb_scene *s, const float *lo, const float *hi, uint32_t m)
+{
+    const float x0 = lo[0], y0 = lo[1], z0 = lo[2], x1 = hi[0], y1 = hi[1], z1 = hi[2];
+    const float v[8][3] = {{x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0},
+                           {x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}};
+    /* Faces counter-clockwise seen from outside. */
+    static const int f[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 4, 7, 3}, {1, 2, 6, 5}, {3, 7, 6, 2}, {0, 1, 5, 4}};
+    for (int i = 0; i < 6; i++)
+        gb_sb_quad(s, v[f[i][0]], v[f[i][1]], v[f[i][2]], v[f[i][3]], m);
+}
+
+static gb_scene *env_outdoor_scene(float *sky)
+{
+    gb_scene *s = gb_sb_new();
+    uint32_t ground = gb_sb_add_material(s, gb_sb_lambert(0.5f, 0.5f, 0.5f, 0, 0, 0, 0));
+    uint32_t red = gb_sb_add_material(s, gb_sb_lambert(0.7f, 0.25f, 0.2f, 0, 0, 0, 0));
+    uint32_t white = gb_sb_add_material(s, gb_sb_lambert(0.8f, 0.8f, 0.8f, 0, 0, 0, 0));
+    const float g0[3] = {-30, 0, -30}, g1[3] = {-30, 0, 30}, g2[3] = {30, 0, 30}, g3[3] = {30, 0, -30};
+    gb_sb_quad(s, g0, g1, g2, g3, ground);
+    const float a0[3] = {-0.5f, 0, -0.5f}, a1[3] = {0.5f, 1, 0.5f}, b0[3] = {0.9f, 0, -1.4f}, b1[3] = {1.5f, 2.2f, -0.8f};
+    env_box(s, a0, a1, red);
+    env_box(s, b0, b1, white);
+    const float eye[3] = {-2.0f, 2.2f, 4.5f}, fwd[3] = {0.4f, -0.35f, -1}, up[3] = {0, 1, 0};
+    gb_sb_camera(s, eye, fwd, up, 0.8f);
+    gb_sb_finish(s);
+    gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, 200.0f);
+    return s;
+}
+
+/* pt against gbgi outdoors: the two boxes on the ground under the test sky map (turned 200°:
+ * the sun behind-left of the camera, both boxes casting sun shadows in view), the light
+ * samples reaching the sun and the sky, the continuations that escape carrying the sky. At
+ * 16 spp, 48×32, three seeds, against a 2048-spp pt reference: each image's mean within 1% of
+ * the reference's (measured: pt within 0.7%, gbgi within 0.5%; the reference's own standard
+ * error is ~0.05%) and gbgi's relMSE, summed over the seeds, under half of pt's (measured
+ * 0.0108 against 0.0675: 0.16). */
+static void test_gbgi_env_outdoor_close_to_pt(void **state)
+{
+    NEED_DEVICE(state);
+    float *sky = gb_sb_sky_texels(64, 32);
+    gb_scene *s = env_outdoor_scene(sky);
+    const int w = 48, h = 32;
+    gb_render_opts o;
+    base_opts(&o, w, h, 2048, 32, 100);
+    float *ref = render(s, &o, NULL, NULL);
+    double sum_pt = 0.0, sum_gi = 0.0;
+    for (uint64_t seed = 1; seed <= 3; seed++) {
+        base_opts(&o, w, h, 16, 32, seed);
+        float *pt = render(s, &o, NULL, NULL);
+        gb_gbgi_opts g;
+        gbgi_defaults(&g);
+        g.round_spp = 16;
+        float *gi = render(s, &o, &g, NULL);
+        assert_true(all_finite(gi, w * h));
+        gb_metrics mp, mg;
+        gb_metrics_compute(pt, ref, w, h, &mp);
+        gb_metrics_compute(gi, ref, w, h, &mg);
+        printf("outdoor 16 spp, seed %llu: relMSE pt %.5f gbgi %.5f; means pt %.4f gbgi %.4f ref %.4f\n",
+               (unsigned long long)seed, mp.relmse, mg.relmse, mp.mean_a, mg.mean_a, mp.mean_b);
+        assert_true(fabs(mp.mean_ratio - 1.0) < 0.01);
+        assert_true(fabs(mg.mean_ratio - 1.0) < 0.01);
+        sum_pt += mp.relmse;
+        sum_gi += mg.relmse;
+        free(pt);
+        free(gi);
+    }
+    printf("outdoor 16 spp: relMSE summed over 3 seeds pt %.5f gbgi %.5f (ratio %.2f)\n", sum_pt, sum_gi,
+           sum_gi / sum_pt);
+    assert_true(sum_gi < 0.5 * sum_pt);
+    free(ref);
+    free(sky);
+    gb_sb_free(s);
+}
+
 int main(void)
 {
     gb_log_set_level(GB_LOG_WARN);
@@ -1078,6 +1228,8 @@ int main(void)
         cmocka_unit_test(test_gbgi_far_offset_and_tiny_triangles),
         cmocka_unit_test(test_gbgi_any_scale_same_image),
         cmocka_unit_test(test_gbgi_progressive_error_keeps_falling),
+        cmocka_unit_test(test_gbgi_env_plane_under_sky),
+        cmocka_unit_test(test_gbgi_env_outdoor_close_to_pt),
 #ifdef GB_TEST_DEVICE
         cmocka_unit_test(test_gbgi_device_matches_host),
         cmocka_unit_test(test_gbgi_same_image_for_any_work_group_size),

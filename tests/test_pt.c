@@ -13,6 +13,7 @@
 
 #include "core/log.h"
 #include "image/film.h"
+#include "scene/environment.h"
 #include "support/scene_build.h"
 #include "trace/camera.h"
 #include "trace/render.h"
@@ -298,6 +299,190 @@ static void test_pt_deterministic_across_threads(void **state)
     gb_sb_free(s);
 }
 
+/* ---- The environment light (scene/environment.h) ---- */
+
+/* The mean of the film (one channel) and the standard error of one pixel's value, from the
+ * spread of the pixels: every pixel of these scenes has the same expected value. */
+static void film_channel(const gb_film *f, int c, double *mean, double *pixel_sd)
+{
+    size_t n = (size_t)f->width * f->height;
+    double s = 0.0, s2 = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double v = f->sum[3 * i + c] / (double)f->spp;
+        s += v;
+        s2 += v * v;
+    }
+    *mean = s / n;
+    double var = s2 / n - *mean * *mean;
+    *pixel_sd = sqrt(var > 0.0 ? var : 0.0);
+}
+
+/* A Lambertian plane (2 km square, front face up) seen straight down from 1 m above it: it sees
+ * only the sky, all of its upper hemisphere, and nothing else. */
+static gb_scene *plane_scene(float r, float g, float b)
+{
+    gb_scene *s = gb_sb_new();
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(r, g, b, 0, 0, 0, 0));
+    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
+    gb_sb_quad(s, f0, f1, f2, f3, m);
+    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
+    gb_sb_camera(s, cam, fwd, up, 1.0f);
+    gb_sb_finish(s);
+    return s;
+}
+
+/* Under a uniform sky of radiance L, the plane's irradiance is π·L and its radiance exactly ρ·L
+ * (ρ/π · π·L), whatever the depth. Each channel's image mean must be within 4 standard errors
+ * of it (the pixels are independent estimates of the same value) and within 1%. */
+static void test_pt_env_plane_under_uniform_sky(void **state)
+{
+    (void)state;
+    const float rho[3] = {0.8f, 0.5f, 0.2f}, L[3] = {1.0f, 2.0f, 0.5f}, strength = 1.5f;
+    gb_scene *s = plane_scene(rho[0], rho[1], rho[2]);
+    gb_sb_environment(s, 0, 0, NULL, L, strength, 0.0f);
+    gb_film film;
+    render(s, 16, 16, 64, 32, 2, 3, &film);
+    for (int c = 0; c < 3; c++) {
+        double mean, sd, expect = rho[c] * L[c] * strength;
+        film_channel(&film, c, &mean, &sd);
+        double se = sd / 16.0;
+        printf("plane under a uniform sky: channel %d mean %.5f expect %.5f (se %.5f)\n", c, mean, expect, se);
+        assert_true(fabs(mean - expect) < 4.0 * se + 1e-6);
+        assert_true(fabs(mean / expect - 1.0) < 0.01);
+    }
+    gb_film_cleanup(&film);
+    gb_sb_free(s);
+}
+
+/* The plane's irradiance under the test sky (a sun and a gradient, turned 30°): E = ∫ L(ω)
+ * cos θ dω over the upper hemisphere, by the midpoint rule on a 1500 × 3000 grid (the sun spans
+ * ~5000 of its cells: ~1e-4 accurate). */
+static void sky_irradiance(const gb_environment *e, double *E)
+{
+    const int nt = 1500, np = 3000;
+    E[0] = E[1] = E[2] = 0.0;
+    for (int it = 0; it < nt; it++) {
+        double th = 0.5 * M_PI * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * M_PI / nt) * (2.0 * M_PI / np);
+        for (int ip = 0; ip < np; ip++) {
+            double ph = 2.0 * M_PI * (ip + 0.5) / np;
+            gb_vec3 d = gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph)));
+            gb_vec3 l = gb_environment_eval(e, d);
+            E[0] += l.x * w;
+            E[1] += l.y * w;
+            E[2] += l.z * w;
+        }
+    }
+}
+
+/* Under the test sky the plane's radiance is ρ/π·E: NEE's importance sampling of the map, its
+ * MIS with BSDF sampling and the sun (half of E from 0.1% of the sphere) together. Within 4
+ * standard errors and 1%. */
+static void test_pt_env_plane_under_map(void **state)
+{
+    (void)state;
+    const float rho[3] = {0.6f, 0.6f, 0.6f};
+    gb_scene *s = plane_scene(rho[0], rho[1], rho[2]);
+    float *sky = gb_sb_sky_texels(64, 32);
+    gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, 30.0f);
+    double E[3];
+    sky_irradiance(s->env, E);
+    gb_film film;
+    render(s, 16, 16, 64, 32, 2, 4, &film);
+    for (int c = 0; c < 3; c++) {
+        double mean, sd, expect = rho[c] / M_PI * E[c];
+        film_channel(&film, c, &mean, &sd);
+        double se = sd / 16.0;
+        printf("plane under the sky map: channel %d mean %.5f expect %.5f (se %.5f, pixel sd %.4f)\n", c, mean,
+               expect, se, sd);
+        assert_true(fabs(mean - expect) < 4.0 * se);
+        assert_true(fabs(mean / expect - 1.0) < 0.01);
+    }
+    gb_film_cleanup(&film);
+    free(sky);
+    gb_sb_free(s);
+}
+
+/* White furnace: a faceted sphere (flat normals: convex, every facet sees its whole upper
+ * hemisphere of sky and nothing of the sphere) of albedo 1 under a uniform sky L vanishes,
+ * every pixel, sphere or sky behind it, is L; through --emit-rays 4 too (the sky seen directly
+ * by the extra camera rays). Within 4 standard errors and 0.5%, and no pixel off by 5%. */
+static void test_pt_env_white_furnace_sphere(void **state)
+{
+    (void)state;
+    gb_scene *s = gb_sb_new();
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(1, 1, 1, 0, 0, 0, 0));
+    const float c[3] = {0, 0, 0}, eye[3] = {0, 0.5f, 3.5f}, fwd[3] = {0, -0.14f, -1}, up[3] = {0, 1, 0};
+    gb_sb_icosphere(s, c, 1.0f, 2, m, 0, 0);
+    gb_sb_camera(s, eye, fwd, up, 0.9f);
+    gb_sb_finish(s);
+    const float L[3] = {0.5f, 1.0f, 0.25f};
+    gb_sb_environment(s, 0, 0, NULL, L, 1.0f, 0.0f);
+    for (uint32_t er = 1; er <= 4; er += 3) {
+        gb_film film;
+        render_er(s, 16, 16, 256, 32, 2, 9, er, &film);
+        double worst = 0.0;
+        for (int ch = 0; ch < 3; ch++) {
+            double mean, sd;
+            film_channel(&film, ch, &mean, &sd);
+            printf("white furnace sphere, emit rays %u: channel %d mean %.5f expect %.5f (se %.5f)\n", er, ch, mean,
+                   L[ch], sd / 16.0);
+            assert_true(fabs(mean - L[ch]) < 4.0 * sd / 16.0 + 1e-6);
+            assert_true(fabs(mean / L[ch] - 1.0) < 0.005);
+            for (int i = 0; i < 16 * 16; i++)
+                worst = fmax(worst, fabs(film.sum[3 * i + ch] / film.spp / L[ch] - 1.0));
+        }
+        printf("white furnace sphere, emit rays %u: worst pixel %.3f%%\n", er, 100.0 * worst);
+        assert_true(worst < 0.05);
+        gb_film_cleanup(&film);
+    }
+    gb_sb_free(s);
+}
+
+/* --env-rotate on the image: camera rays only (max depth 1), the sky map seen from a camera
+ * looking along +X with no rotation and from one looking along −X with 180°: the same image
+ * (the second camera's rays are the first's turned by 180° about +Y, which the rotation turns
+ * back). 360° is the image of 0°, and 90° another image. */
+static void test_pt_env_rotate_180_mirrors_360_identity(void **state)
+{
+    (void)state;
+    float *sky = gb_sb_sky_texels(64, 32);
+    float *img[4];
+    const float rot[4] = {0.0f, 180.0f, 360.0f, 90.0f};
+    for (int k = 0; k < 4; k++) {
+        gb_scene *s = gb_sb_new();
+        uint32_t m = gb_sb_add_material(s, gb_sb_lambert(0.5f, 0.5f, 0.5f, 0, 0, 0, 0));
+        const float q0[3] = {-50, -50, -50}, q1[3] = {-49, -50, -50}, q2[3] = {-49, -49, -50};
+        gb_sb_triangle(s, q0, q1, q2, m); /* out of view: the tracer needs some geometry */
+        const float eye[3] = {0, 0, 0}, fx[3] = {1, 0.2f, 0}, fmx[3] = {-1, 0.2f, 0}, up[3] = {0, 1, 0};
+        gb_sb_camera(s, eye, k == 1 ? fmx : fx, up, 1.2f);
+        gb_sb_finish(s);
+        gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, rot[k]);
+        gb_film film;
+        render(s, 24, 12, 4, 1, 2, 5, &film);
+        img[k] = malloc(sizeof(float) * 3 * 24 * 12);
+        assert_non_null(img[k]);
+        gb_film_resolve(&film, img[k]);
+        gb_film_cleanup(&film);
+        gb_sb_free(s);
+    }
+    double d180 = 0.0, d360 = 0.0, d90 = 0.0, peak = 0.0;
+    for (int i = 0; i < 3 * 24 * 12; i++) {
+        peak = fmax(peak, img[0][i]);
+        d180 = fmax(d180, fabs(img[1][i] - img[0][i]));
+        d360 = fmax(d360, fabs(img[2][i] - img[0][i]));
+        d90 = fmax(d90, fabs(img[3][i] - img[0][i]));
+    }
+    printf("rotated skies: max |difference| 180° mirrored %.3g, 360° %.3g, 90° %.3g (peak %.3g)\n", d180, d360, d90,
+           peak);
+    /* Float rounding of the rotated rays only (the sun's edge is the steepest texel step). */
+    assert_true(d180 < 1e-4 * peak);
+    assert_true(d360 < 1e-4 * peak);
+    assert_true(d90 > 0.1);
+    for (int k = 0; k < 4; k++)
+        free(img[k]);
+    free(sky);
+}
+
 int main(void)
 {
     gb_log_set_level(GB_LOG_WARN);
@@ -308,6 +493,10 @@ int main(void)
         cmocka_unit_test(test_pt_direct_square_light),
         cmocka_unit_test(test_pt_deterministic_across_threads),
         cmocka_unit_test(test_pt_emit_rays_same_mean_less_noise),
+        cmocka_unit_test(test_pt_env_plane_under_uniform_sky),
+        cmocka_unit_test(test_pt_env_plane_under_map),
+        cmocka_unit_test(test_pt_env_white_furnace_sphere),
+        cmocka_unit_test(test_pt_env_rotate_180_mirrors_360_identity),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

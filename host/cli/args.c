@@ -8,6 +8,7 @@
 
 #include "core/status.h"
 #include "graph/gbgi.h"
+#include "scene/scene.h"
 
 int gb_parse_long(const char *s, long lo, long hi, long *out)
 {
@@ -140,6 +141,54 @@ bad_round:
 bad_mem:
     snprintf(msg, msg_size, "--mem-budget must be a positive size in bytes (K, M, G suffixes), not '%s'", value);
     return -1;
+}
+
+/* A finite float (>= 0 unless signed) that is the whole of s; end is where parsing stopped. */
+static int parse_float(const char *s, int is_signed, float *out, char **end)
+{
+    errno = 0;
+    double v = strtod(s, end);
+    if (*end == s || errno || !isfinite(v) || fabs(v) > 1e30 || (!is_signed && !(v >= 0.0)))
+        return 0;
+    *out = (float)v;
+    return 1;
+}
+
+int gb_parse_env_option(const char *name, const char *value, struct gb_env_settings *e, char *msg, size_t msg_size)
+{
+    char *end = NULL;
+    if (!strcmp(name, "env")) {
+        size_t n = strlen(value);
+        if (n == 0 || n >= sizeof e->map) {
+            snprintf(msg, msg_size, "--env needs a file name (at most %d bytes), not '%s'", GB_ENV_PATH_MAX - 1, value);
+            return 0;
+        }
+        memcpy(e->map, value, n + 1);
+        e->set |= GB_ENV_SET_MAP;
+    } else if (!strcmp(name, "env-color")) {
+        const char *p = value;
+        for (int k = 0; k < 3; k++) {
+            if (!parse_float(p, 0, &e->color[k], &end) || *end != (k < 2 ? ',' : '\0')) {
+                snprintf(msg, msg_size, "--env-color must be R,G,B: three finite numbers >= 0, not '%s'", value);
+                return 0;
+            }
+            p = end + 1;
+        }
+        e->set |= GB_ENV_SET_COLOR;
+    } else if (!strcmp(name, "env-strength")) {
+        if (!parse_float(value, 0, &e->strength, &end) || *end) {
+            snprintf(msg, msg_size, "--env-strength must be a finite number >= 0, not '%s'", value);
+            return 0;
+        }
+        e->set |= GB_ENV_SET_STRENGTH;
+    } else {
+        if (!parse_float(value, 1, &e->rotate_deg, &end) || *end) {
+            snprintf(msg, msg_size, "--env-rotate must be a finite number of degrees, not '%s'", value);
+            return 0;
+        }
+        e->set |= GB_ENV_SET_ROTATE;
+    }
+    return 1;
 }
 
 int gb_usage_error(const char *cmd, const char *usage, const char *fmt, const char *arg)

@@ -23,6 +23,13 @@ struct gb_gbgi_opts;
  * why, naming the option). */
 int gb_parse_gbgi_option(const char *name, const char *value, struct gb_gbgi_opts *g, char *msg, size_t msg_size);
 
+struct gb_env_settings;
+
+/* Applies one environment option (env, env-color, env-strength, env-rotate: its long name
+ * without dashes) to e, marking it set. Returns 1 when applied, 0 when the value is invalid
+ * (msg then says why, naming the option). */
+int gb_parse_env_option(const char *name, const char *value, struct gb_env_settings *e, char *msg, size_t msg_size);
+
 /* Prints "CMD: <fmt with arg>" and the usage text to stderr; returns GB_USAGE (exit code 2). */
 int gb_usage_error(const char *cmd, const char *usage, const char *fmt, const char *arg);
 

@@ -19,6 +19,7 @@
 #include "image/exr.h"
 #include "image/film.h"
 #include "image/png.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
 #include "graph/gbgi.h"
 #include "trace/render.h"
@@ -41,6 +42,14 @@ static const char usage_text[] =
     "      --mode pt|gbgi     integrator (default gbgi)\n"
     "      --emit-rays K      K camera rays per camera sample for the emission it sees directly, K-1\n"
     "                         of them looking for nothing else (default: 4 for gbgi, 1 for pt)\n"
+    "      --env FILE         environment light: an equirectangular (lat-long) map, OpenEXR or Radiance\n"
+    "                         .hdr, as Cycles' Environment Texture through Blender's glTF axes: row 0\n"
+    "                         is up (+Y), the centre column looks along +X, a quarter right of it +Z\n"
+    "                         (default: scenes[0].extras.env, relative to the scene's folder)\n"
+    "      --env-color R,G,B  a constant environment radiance instead (extras.env_color)\n"
+    "      --env-strength S   multiplies the environment (default 1; extras.env_strength)\n"
+    "      --env-rotate DEG   turns it about the up axis as a Z rotation of Blender's Mapping node on\n"
+    "                         its vector does (default 0; extras.env_rotate)\n"
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default: 2 from 64 spp\n"
     "                         on, 2*(64/spp)^(1/6) below it, 4 at 1 spp; with --time by the spp so far)\n"
@@ -80,6 +89,7 @@ typedef struct render_args {
     int quiet;
     int mode_gbgi;
     int help;
+    gb_env_settings env; /* the --env* options (GB_ENV_SET_* for those given) */
     gb_gbgi_opts g;
 } render_args;
 
@@ -89,7 +99,8 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE,
+           O_ENV, O_ENV_COLOR, O_ENV_STRENGTH, O_ENV_ROTATE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -106,6 +117,8 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"sharp-indirect", no_argument, 0, O_SHARP},
         {"no-indirect-ring", no_argument, 0, O_NO_RING}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
+        {"env", required_argument, 0, O_ENV}, {"env-color", required_argument, 0, O_ENV_COLOR},
+        {"env-strength", required_argument, 0, O_ENV_STRENGTH}, {"env-rotate", required_argument, 0, O_ENV_ROTATE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
@@ -164,6 +177,15 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
             if (!gb_parse_long(optarg, 0, INT_MAX, &a->camera))
                 return usage_error("--camera must be a non-negative integer, not '%s'", optarg);
             break;
+        case O_ENV:
+        case O_ENV_COLOR:
+        case O_ENV_STRENGTH:
+        case O_ENV_ROTATE: {
+            char msg[192];
+            if (!gb_parse_env_option(opts[li].name, optarg, &a->env, msg, sizeof msg))
+                return usage_error("%s", msg);
+            break;
+        }
         case O_MODE:
             if (!strcmp(optarg, "pt"))
                 a->mode_gbgi = 0;
@@ -208,12 +230,37 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         return usage_error("unexpected argument '%s'", argv[optind]);
     if (!a->out_exr && !a->help)
         return usage_error("%s", "an output file is required (-o OUT.exr)");
+    if ((a->env.set & GB_ENV_SET_MAP) && (a->env.set & GB_ENV_SET_COLOR))
+        return usage_error("%s", "--env and --env-color exclude each other");
     return GB_OK;
 }
 
-static gb_status write_stats(const char *path, const char *integrator, const gb_scene *sc, const gb_render_opts *o,
+/* The stats JSON's "environment": null, or what lit the scene and how often NEE picks it. */
+static void write_env_stats(FILE *f, const gb_tracer *tr)
+{
+    const gb_environment *e = tr->env;
+    fprintf(f, ", \"environment\": ");
+    if (!e) {
+        fprintf(f, "null");
+        return;
+    }
+    fprintf(f, "{\"map\": ");
+    if (e->settings.set & GB_ENV_SET_MAP) {
+        gb_json_string(f, e->settings.map);
+        fprintf(f, ", \"width\": %d, \"height\": %d", e->width, e->height);
+    } else {
+        fprintf(f, "null, \"color\": [%g, %g, %g]", (double)e->settings.color[0], (double)e->settings.color[1],
+                (double)e->settings.color[2]);
+    }
+    fprintf(f, ", \"strength\": %g, \"rotate_deg\": %g, \"nee_pick\": %.6f}",
+            (double)((e->settings.set & GB_ENV_SET_STRENGTH) ? e->settings.strength : 1.0f),
+            (double)e->settings.rotate_deg, (double)tr->env_pick);
+}
+
+static gb_status write_stats(const char *path, const char *integrator, const gb_tracer *tr, const gb_render_opts *o,
                              const gb_render_stats *rs, double seconds, const gb_gbgi_stats *gs)
 {
+    const gb_scene *sc = tr->scene;
     char tmp[4096];
     FILE *f = NULL;
     gb_status st = gb_file_create_tmp(path, tmp, sizeof tmp, &f);
@@ -231,6 +278,7 @@ static gb_status write_stats(const char *path, const char *integrator, const gb_
     fprintf(f, ", \"samples_per_second\": %.1f",
             rs->seconds > 0.0 ? (double)rs->spp * o->width * o->height / rs->seconds : 0.0);
     fprintf(f, ", \"triangles\": %u, \"nonfinite_samples\": %" PRIu64, sc->num_triangles, rs->nonfinite);
+    write_env_stats(f, tr);
     if (gs) {
         static const char *const stage_names[GB_STAGE_COUNT] = {"pass1", "upload", "voxels", "edges",
                                                                 "csr",   "transfer", "gather", "film"};
@@ -278,6 +326,14 @@ gb_status gb_cmd_render(int argc, char **argv)
     st = a.scene_path ? gb_scene_load(a.scene_path, NULL, &scene) : gb_scene_cornell(&scene);
     if (st)
         goto done;
+    {
+        /* The environment: the scene's extras, each field overridden by its option. */
+        gb_env_settings env;
+        if ((st = gb_env_settings_merge(&scene->env_extras, &a.env, &env)))
+            goto done;
+        if ((env.set & (GB_ENV_SET_MAP | GB_ENV_SET_COLOR)) && (st = gb_environment_load(&env, &scene->env)))
+            goto done;
+    }
 
     gb_render_opts o = {0};
     o.seed = a.seed;
@@ -315,7 +371,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if ((st = gb_tracer_create(scene, &tracer)))
         goto done;
     if (tracer->num_emitters == 0)
-        gb_warnf("%s: the scene has no emitter: the image will be black", scene->path);
+        gb_warnf("%s: the scene has no emitter and no environment: the image will be black", scene->path);
     if ((st = gb_film_init(&film, o.width, o.height)))
         goto done;
     gb_render_stats rs = {0};
@@ -366,7 +422,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if (a.out_png && (st = gb_png_write(a.out_png, o.width, o.height, rgb)))
         goto done;
     seconds = gb_time_now() - t_start;
-    if (a.out_stats && (st = write_stats(a.out_stats, integrator, scene, &o, &rs, seconds, a.mode_gbgi ? &gs : NULL)))
+    if (a.out_stats && (st = write_stats(a.out_stats, integrator, tracer, &o, &rs, seconds, a.mode_gbgi ? &gs : NULL)))
         goto done;
     if (!a.quiet)
         fprintf(stderr, "gbgi: %s %dx%d, %u spp, %.2f s (render %.2f s), %.2f Mrays/s, %.2f Msamples/s -> %s\n",

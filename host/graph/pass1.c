@@ -84,6 +84,22 @@ static void add3(float *a, uint32_t i, gb_vec3 v)
     a[3 * i + 2] += v.z;
 }
 
+/* Adds light c that a path found where it belongs: to *emit when emit is given (the camera
+ * ray's own hit), to *pix before the path's first record (prev = GB_ID_NONE), else to the last
+ * record's Eb, flagged GB_REC_CHAIN_EMIT when the chain since that record refracted. */
+static void add_found(gb_records *rec, uint32_t prev, int refracted, gb_vec3 c, gb_vec3 *pix, gb_vec3 *emit)
+{
+    if (emit) {
+        *emit = gb_vec3_add(*emit, c);
+    } else if (prev == GB_ID_NONE) {
+        *pix = gb_vec3_add(*pix, c);
+    } else {
+        add3(rec->eb, prev, c);
+        if (refracted)
+            rec->mat[prev] |= GB_REC_CHAIN_EMIT;
+    }
+}
+
 /* One camera path from its first hit h (t < 0: a miss) of the camera ray org + t·dir; rng has
  * drawn the pixel jitter. Appends the path's records to rec (row-local indices), returns its
  * first record (or GB_ID_NONE), chain throughput and first-vertex BSDF; adds the emission of
@@ -111,8 +127,21 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
     *first_out = GB_ID_NONE;
     *chain_out = gb_v3s(0.0f);
     for (int depth = 1;; depth++) {
-        if (h.t < 0.0f)
+        if (h.t < 0.0f) {
+            /* Escaped: the environment, found like emission at the end of the segment (the
+             * continuation's "miss" carries it in Eb with its MIS weight, so the graph reuses
+             * it as any emitter's). */
+            float pl;
+            gb_vec3 Le = gb_light_escaped(tr, dir, &pl);
+            if (gb_vec3_max_comp(Le) > 0.0f) {
+                float w = last == LAST_DELTA ? 1.0f
+                                             : (last == LAST_RECORD ? gb_mis_balance(last_pdf, pl)
+                                                                    : gb_mis_power(last_pdf, pl));
+                add_found(rec, prev, refracted, gb_vec3_scale(gb_vec3_mul(T, Le), w), pix,
+                          depth == 1 ? emit : NULL);
+            }
             break;
+        }
         gb_surface sf;
         gb_surface_from_hit(tr, &h, &sf);
         gb_vec3 wo_w = gb_vec3_neg(dir);
@@ -123,16 +152,8 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                 float pl = gb_light_pdf_area(tr, sf.tri, last_p, sf.p);
                 w = last == LAST_RECORD ? gb_mis_balance(last_pdf, pl) : gb_mis_power(last_pdf, pl);
             }
-            gb_vec3 c = gb_vec3_scale(gb_vec3_mul(T, Le), w);
-            if (depth == 1)
-                *emit = gb_vec3_add(*emit, c); /* T = 1, w = 1: the camera ray's own hit */
-            else if (prev == GB_ID_NONE)
-                *pix = gb_vec3_add(*pix, c);
-            else {
-                add3(rec->eb, prev, c);
-                if (refracted)
-                    rec->mat[prev] |= GB_REC_CHAIN_EMIT;
-            }
+            /* At depth 1, T = 1 and w = 1: the camera ray's own hit. */
+            add_found(rec, prev, refracted, gb_vec3_scale(gb_vec3_mul(T, Le), w), pix, depth == 1 ? emit : NULL);
         }
         if (depth >= o->max_depth || !gb_bsdf_scatters(&sf.bsdf))
             break;
@@ -160,13 +181,7 @@ static gb_status trace_path(const gb_tracer *tr, const gb_render_opts *o, const 
                             float w = ls.delta ? 1.0f : gb_mis_power(ls.pdf, gb_bsdf_pdf(&sf.bsdf, wo, wl));
                             gb_vec3 c = gb_vec3_scale(gb_vec3_mul(gb_vec3_mul(T, f), ls.Li),
                                                       gb_fabsf(wl.z) * w / ls.pdf);
-                            if (prev == GB_ID_NONE) {
-                                *pix = gb_vec3_add(*pix, c);
-                            } else {
-                                add3(rec->eb, prev, c);
-                                if (refracted)
-                                    rec->mat[prev] |= GB_REC_CHAIN_EMIT;
-                            }
+                            add_found(rec, prev, refracted, c, pix, NULL);
                         }
                     }
                 }

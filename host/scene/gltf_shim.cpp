@@ -44,7 +44,9 @@
 //   0 <= inner <= outer <= pi/2;
 // - materials: finite factors (baseColor/metallic/roughness/specular/transmission clamped to
 //   [0, 1], ior to >= 1), texture indices, image sources and samplers in range;
-// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536].
+// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536]; env (a map's file
+//   inside the scene's folder), env_color (3 numbers >= 0, not with env), env_strength (>= 0),
+//   env_rotate (degrees): the environment's settings, which the caller turns into the light.
 // validate.c then drops zero-area triangles (one warning), replaces zero-length normals by the
 // face normal (one warning), fails an empty scene and warns when nothing emits.
 
@@ -1315,6 +1317,67 @@ int extras_int(Ctx &c, const tinygltf::Value &ex, const char *key, int si, int l
     return int(d);
 }
 
+double extras_number(Ctx &c, const tinygltf::Value &ex, const char *key, int si, double lo)
+{
+    const tinygltf::Value &v = ex.Get(key);
+    double d = v.IsNumber() ? v.GetNumberAsDouble() : std::nan("");
+    if (!std::isfinite(d) || d < lo || d > 1e30)
+        fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.%s must be a finite number%s", c.name, si, key,
+                       lo > -1e30 ? " >= 0" : ""));
+    return d;
+}
+
+// The environment keys of scenes[si].extras (scene.h's gb_env_settings): env (a map's path,
+// relative to the scene's folder and inside it, as buffer URIs are), env_color ([r, g, b]),
+// env_strength, env_rotate (degrees about the up axis).
+void read_env_extras(Ctx &c, const tinygltf::Value &ex, int si, gb_scene *s)
+{
+    gb_env_settings &e = s->env_extras;
+    if (!ex.IsObject())
+        return;
+    if (ex.Has("env")) {
+        const tinygltf::Value &v = ex.Get("env");
+        std::string rel = v.IsString() ? v.Get<std::string>() : std::string();
+        if (!v.IsString() || rel.empty())
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env must be a file name", c.name, si));
+        if (escapes(rel))
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env \"%s\" escapes the scene's folder", c.name, si,
+                           rel.c_str()));
+        if (c.base.empty())
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env \"%s\" needs the scene's folder (a scene in "
+                           "memory has none)", c.name, si, rel.c_str()));
+        std::string path = c.base + (c.base.back() == '/' ? "" : "/") + rel;
+        if (path.size() >= sizeof e.map)
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env: path too long", c.name, si));
+        memcpy(e.map, path.c_str(), path.size() + 1);
+        e.set |= GB_ENV_SET_MAP;
+    }
+    if (ex.Has("env_color")) {
+        const tinygltf::Value &v = ex.Get("env_color");
+        bool ok = v.IsArray() && v.ArrayLen() == 3;
+        for (int k = 0; ok && k < 3; k++) {
+            double d = v.Get(k).IsNumber() ? v.Get(k).GetNumberAsDouble() : -1.0;
+            ok = std::isfinite(d) && d >= 0.0 && d <= 1e30;
+            e.color[k] = float(d);
+        }
+        if (!ok)
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env_color must be 3 finite numbers >= 0", c.name,
+                           si));
+        e.set |= GB_ENV_SET_COLOR;
+    }
+    if ((e.set & GB_ENV_SET_MAP) && (e.set & GB_ENV_SET_COLOR))
+        fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env and extras.env_color exclude each other", c.name,
+                       si));
+    if (ex.Has("env_strength")) {
+        e.strength = float(extras_number(c, ex, "env_strength", si, 0.0));
+        e.set |= GB_ENV_SET_STRENGTH;
+    }
+    if (ex.Has("env_rotate")) {
+        e.rotate_deg = float(extras_number(c, ex, "env_rotate", si, -1e30));
+        e.set |= GB_ENV_SET_ROTATE;
+    }
+}
+
 // Parses with tinygltf; on failure turns its message into one that names the object.
 void parse(Ctx &c, tinygltf::Model &model, const uint8_t *data, size_t size, int is_glb)
 {
@@ -1398,6 +1461,7 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
         s->width = extras_int(c, ex, "width", si, 1, 65536);
         s->height = extras_int(c, ex, "height", si, 1, 65536);
         s->max_depth = extras_int(c, ex, "max_depth", si, 1, 65536);
+        read_env_extras(c, ex, si, s);
     } else {
         std::vector<char> child(m.nodes.size(), 0);
         for (const tinygltf::Node &nd : m.nodes)

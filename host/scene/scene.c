@@ -5,6 +5,7 @@
 
 #include "core/alloc.h"
 #include "core/log.h"
+#include "scene/environment.h"
 #include "scene/scene_internal.h"
 
 gb_scene *gb_scene_alloc(const char *path)
@@ -38,6 +39,7 @@ void gb_scene_free(gb_scene *scene)
     gb_free(scene->materials);
     gb_free(scene->lights);
     gb_free(scene->cameras);
+    gb_environment_free(scene->env);
     gb_free(scene);
 }
 

@@ -44,6 +44,21 @@ typedef struct gb_camera {
     float aspect;                      /* aspectRatio, or 0 when the file gives none */
 } gb_camera;
 
+/* Settings of the environment light (DESIGN §2: a lat-long map or a constant colour, one more
+ * light), from scenes[0].extras (keys env, env_color, env_strength, env_rotate) or from the
+ * command line (--env, --env-color, --env-strength, --env-rotate). */
+enum { GB_ENV_SET_MAP = 1u, GB_ENV_SET_COLOR = 2u, GB_ENV_SET_STRENGTH = 4u, GB_ENV_SET_ROTATE = 8u };
+#define GB_ENV_PATH_MAX 4096
+typedef struct gb_env_settings {
+    char map[GB_ENV_PATH_MAX]; /* the map's file (.exr or Radiance .hdr) when GB_ENV_SET_MAP */
+    float color[3];            /* constant radiance when GB_ENV_SET_COLOR */
+    float strength;            /* multiplies the map or colour (1 unless GB_ENV_SET_STRENGTH) */
+    float rotate_deg;          /* about the up axis, as Blender's Mapping node Z rotation */
+    uint32_t set;              /* GB_ENV_SET_*: the fields that were given */
+} gb_env_settings;
+
+struct gb_environment;
+
 /* A flattened scene: every mesh instance transformed to world space, triangles only. */
 typedef struct gb_scene {
     char *path;             /* the file loaded, or "<builtin:cornell>" */
@@ -63,6 +78,11 @@ typedef struct gb_scene {
     uint32_t num_cameras;   /* ≥ 1: with no camera node the loader frames the bounds from +Z */
     gb_camera *cameras;
     int width, height, max_depth; /* scenes[0].extras, 0 when absent */
+    gb_env_settings env_extras;   /* scenes[0].extras' environment (set = 0: none), its map's
+                                   * path resolved against the scene's folder */
+    struct gb_environment *env;   /* the environment light, owned; NULL: none (a miss is black).
+                                   * The loader leaves it NULL: the caller makes it from
+                                   * env_extras and its options (gb_environment_load) */
     float bounds_min[3], bounds_max[3];
 } gb_scene;
 

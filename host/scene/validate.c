@@ -165,15 +165,15 @@ static gb_status synth_camera(gb_scene *s, const char *name)
 
 static void warn_no_emitter(const gb_scene *s, const char *name)
 {
-    if (s->num_lights > 0)
+    if (s->num_lights > 0 || (s->env_extras.set & (GB_ENV_SET_MAP | GB_ENV_SET_COLOR)))
         return;
     for (uint32_t t = 0; t < s->num_triangles; t++) {
         const gb_material *m = &s->materials[s->tri_material[t]];
         if (m->emissive[0] > 0.0f || m->emissive[1] > 0.0f || m->emissive[2] > 0.0f)
             return;
     }
-    gb_warnf("%s: the scene has no emitter (no emissive material, no punctual light): the image "
-             "will be black",
+    gb_warnf("%s: the scene has no emitter (no emissive material, no punctual light, no environment "
+             "in its extras): the image will be black unless --env or --env-color lights it",
              name);
 }
 

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "common/sampling.h"
+#include "scene/environment.h"
 #include "trace/shade.h"
 
 static uint32_t pick_emitter(const gb_tracer *tr, float u)
@@ -30,6 +31,20 @@ int gb_light_sample_draw(const gb_tracer *tr, gb_vec3 p, float u0, float u1, flo
         return 0;
     const gb_scene *sc = tr->scene;
     ls->emitter = e;
+    if (tr->emitters[e].kind == GB_EMITTER_ENVIRONMENT) {
+        float pdf;
+        if (!gb_environment_sample(tr->env, u1, u2, &ls->wi, &ls->Li, &pdf))
+            return 0;
+        ls->pdf = pick * pdf;
+        if (!(ls->pdf > 0.0f) || !isfinite(ls->pdf) || !(gb_vec3_max_comp(ls->Li) > 0.0f))
+            return 0;
+        ls->dist = INFINITY;
+        ls->delta = 0;
+        ls->tri = 0;
+        ls->b1 = ls->b2 = 0.0f;
+        ls->point = gb_vec3_madd(p, ls->wi, 2.0f * tr->scene_radius);
+        return 1;
+    }
     if (tr->emitters[e].kind == GB_EMITTER_PUNCTUAL) {
         const gb_light *L = &sc->lights[tr->emitters[e].index];
         gb_vec3 I = gb_v3(L->intensity[0], L->intensity[1], L->intensity[2]);
@@ -131,4 +146,14 @@ float gb_light_pdf_area(const gb_tracer *tr, uint32_t tri, gb_vec3 p, gb_vec3 q)
     if (!(cos_l > 0.0f))
         return 0.0f;
     return pick * d2 / (tr->tri_area[tri] * cos_l);
+}
+
+gb_vec3 gb_light_escaped(const gb_tracer *tr, gb_vec3 dir, float *pdf)
+{
+    *pdf = 0.0f;
+    if (!tr->env)
+        return gb_v3s(0.0f);
+    if (tr->env_pick > 0.0f)
+        *pdf = tr->env_pick * gb_environment_pdf(tr->env, dir);
+    return gb_environment_eval(tr->env, dir);
 }

@@ -17,9 +17,10 @@ typedef struct gb_light_sample {
     gb_vec3 point;    /* the light point (area and point/spot lights) */
 } gb_light_sample;
 
-/* Picks an emitter by power and a point on it (uniform by area), as seen from p. Returns 0 when
- * there is nothing to sample (no emitter, back face, zero radiance, degenerate geometry). The
- * caller traces the shadow ray. u0 picks the emitter, u1/u2 the point. */
+/* Picks an emitter by power and a point on it (uniform by area), or a direction of the
+ * environment (its importance sampling: dist = INFINITY, delta = 0), as seen from p. Returns 0
+ * when there is nothing to sample (no emitter, back face, zero radiance, degenerate geometry).
+ * The caller traces the shadow ray. u0 picks the emitter, u1/u2 the point or direction. */
 int gb_light_sample_draw(const gb_tracer *tr, gb_vec3 p, float u0, float u1, float u2, gb_light_sample *ls);
 
 /* Whether light sample ls, drawn from surface point p, is visible from it: the shadow ray
@@ -31,5 +32,10 @@ int gb_light_visible(const gb_tracer *tr, gb_vec3 p, gb_vec3 n, const gb_light_s
 /* Solid-angle pdf with which gb_light_sample_draw() would have chosen point q on emissive
  * triangle tri from p (the MIS weight of a BSDF-sampled hit on an emitter). */
 float gb_light_pdf_area(const gb_tracer *tr, uint32_t tri, gb_vec3 p, gb_vec3 q);
+
+/* Radiance seen by a ray that escapes the scene along unit dir (the environment's, else 0),
+ * and in *pdf the solid-angle pdf with which gb_light_sample_draw() would have drawn dir (for
+ * the MIS weight of a BSDF-sampled escape; 0 without an environment). */
+gb_vec3 gb_light_escaped(const gb_tracer *tr, gb_vec3 dir, float *pdf);
 
 #endif

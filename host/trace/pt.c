@@ -37,8 +37,17 @@ static gb_vec3 trace_path(const gb_tracer *tr, int max_depth, gb_vec3 org, gb_ve
     int prev_delta = 1;
     gb_vec3 prev_p = org;
     for (int depth = 1;; depth++) {
-        if (h.t < 0.0f)
-            break; /* glTF scenes have no environment: a miss sees black */
+        if (h.t < 0.0f) {
+            /* Escaped: the environment (DESIGN §2), MIS-weighted against its light sampling
+             * unless the last bounce was a delta or this is the camera ray. */
+            float pl;
+            gb_vec3 Le = gb_light_escaped(tr, dir, &pl);
+            if (gb_vec3_max_comp(Le) > 0.0f) {
+                float w = prev_delta ? 1.0f : power_heuristic(prev_pdf, pl);
+                L = gb_vec3_add(L, gb_vec3_scale(gb_vec3_mul(beta, Le), depth == 1 ? w * emit_scale : w));
+            }
+            break;
+        }
         gb_surface s;
         gb_surface_from_hit(tr, &h, &s);
         gb_vec3 wo_w = gb_vec3_neg(dir);
@@ -142,10 +151,10 @@ uint64_t gb_emission_rays(const gb_tracer *tr, const void *view, uint64_t seed, 
         }
         gb_tracer_intersect16(tr, valid, org, dir, hits);
         for (int i = 0; i < n; i++) {
-            if (hits[i].t < 0.0f)
-                continue;
-            gb_vec3 Le = gb_emission_at(tr, hits[i].tri, hits[i].b1, hits[i].b2,
-                                        gb_vec3_load(tr->tri_ng, hits[i].tri), gb_vec3_neg(dir[i]));
+            float pl;
+            gb_vec3 Le = hits[i].t < 0.0f ? gb_light_escaped(tr, dir[i], &pl)
+                                          : gb_emission_at(tr, hits[i].tri, hits[i].b1, hits[i].b2,
+                                                           gb_vec3_load(tr->tri_ng, hits[i].tri), gb_vec3_neg(dir[i]));
             if (!(gb_vec3_max_comp(Le) > 0.0f))
                 continue;
             if (!gb_vec3_is_finite(Le)) {
@@ -166,6 +175,8 @@ uint32_t gb_emit_rays_for(const gb_tracer *tr, const gb_render_opts *o, uint32_t
     uint32_t er = o->emit_rays ? o->emit_rays : default_rays;
     if (er <= 1u)
         return 1u;
+    if (tr->env_pick > 0.0f)
+        return er; /* the environment seen behind the scene: its outline too */
     const gb_scene *sc = tr->scene;
     for (uint32_t m = 0; m < sc->num_materials; m++)
         if (sc->materials[m].emissive[0] > 0.0f || sc->materials[m].emissive[1] > 0.0f ||

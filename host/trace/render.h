@@ -40,7 +40,8 @@ typedef struct gb_render_stats {
  * the same film whatever the thread count. */
 gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *opts, gb_film *film, gb_render_stats *stats);
 
-/* The emission that er − 1 more camera rays of camera sample idx see directly, for the pixels
+/* The emission (or environment, for a miss) that er − 1 more camera rays of camera sample idx
+ * see directly, for the pixels
  * x0 .. x0+n−1 (n ≤ 16) of row y: each ray adds Le/er to row_sums[3x .. 3x+2] (3 doubles per
  * pixel of the row; the camera sample itself adds its own Le/er). Their jitter is a second
  * Owen-scrambled Sobol sequence of the pixel (another seed), index idx·(er − 1) + k, so these
@@ -50,7 +51,8 @@ uint64_t gb_emission_rays(const gb_tracer *tr, const void *view, uint64_t seed, 
                           uint32_t er, double *row_sums, uint64_t *nonfinite);
 
 /* Camera rays per camera sample for a render of this scene: o->emit_rays (or the default
- * given), and 1 when no material of the scene emits (nothing to see). */
+ * given), and 1 when no material of the scene emits and it has no environment (nothing to
+ * see). */
 uint32_t gb_emit_rays_for(const gb_tracer *tr, const gb_render_opts *o, uint32_t default_rays);
 
 /* Radiance of one camera path for pixel (px, py), sample index s: the pt estimator, exposed for

@@ -7,6 +7,7 @@
 
 #include "core/alloc.h"
 #include "core/log.h"
+#include "scene/environment.h"
 
 static void embree_error(void *user, enum RTCError code, const char *str)
 {
@@ -48,6 +49,9 @@ static gb_status build_emitters(gb_tracer *tr)
     for (uint32_t t = 0; t < s->num_triangles; t++)
         if (mat_lum[s->tri_material[t]] > 0.0f && tr->tri_area[t] > 0.0f)
             count++;
+    tr->env = s->env;
+    if (s->env && s->env->flux > 0.0)
+        count++;
     tr->emitters = gb_malloc_array(count ? count : 1, sizeof(gb_emitter));
     tr->emitter_cdf = gb_malloc_array((size_t)count + 1, sizeof(float));
     tr->tri_pick_pdf = gb_calloc(s->num_triangles ? s->num_triangles : 1, sizeof(float));
@@ -79,6 +83,12 @@ static gb_status build_emitters(gb_tracer *tr)
         power[k] = p > 0.0 ? p : 0.0;
         k++;
     }
+    if (s->env && s->env->flux > 0.0) {
+        tr->emitters[k].kind = GB_EMITTER_ENVIRONMENT;
+        tr->emitters[k].index = 0;
+        power[k] = GB_PI * (double)tr->scene_radius * tr->scene_radius * s->env->flux;
+        k++;
+    }
     double total = 0.0;
     for (uint32_t i = 0; i < count; i++)
         total += power[i];
@@ -90,6 +100,8 @@ static gb_status build_emitters(gb_tracer *tr)
         tr->emitter_cdf[i + 1] = (float)(acc / total);
         if (tr->emitters[i].kind == GB_EMITTER_TRIANGLE)
             tr->tri_pick_pdf[tr->emitters[i].index] = (float)(power[i] / total);
+        else if (tr->emitters[i].kind == GB_EMITTER_ENVIRONMENT)
+            tr->env_pick = (float)(power[i] / total);
     }
     if (tr->num_emitters)
         tr->emitter_cdf[tr->num_emitters] = 1.0f;

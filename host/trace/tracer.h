@@ -12,12 +12,13 @@
  * per-triangle geometric data, and the light-selection distribution for next-event estimation.
  * Read-only after creation, so any number of threads may trace at once. */
 
-/* One light the NEE distribution can pick: an emissive triangle or a punctual light. */
-enum { GB_EMITTER_TRIANGLE = 0, GB_EMITTER_PUNCTUAL = 1 };
+/* One light the NEE distribution can pick: an emissive triangle, a punctual light or the
+ * environment (scene/environment.h). */
+enum { GB_EMITTER_TRIANGLE = 0, GB_EMITTER_PUNCTUAL = 1, GB_EMITTER_ENVIRONMENT = 2 };
 
 typedef struct gb_emitter {
     uint32_t kind;  /* GB_EMITTER_* */
-    uint32_t index; /* triangle index or gb_scene.lights index */
+    uint32_t index; /* triangle index or gb_scene.lights index (0 for the environment) */
 } gb_emitter;
 
 typedef struct gb_tracer {
@@ -30,6 +31,8 @@ typedef struct gb_tracer {
     gb_emitter *emitters;
     float *emitter_cdf;     /* num_emitters + 1 entries, cdf[0] = 0, cdf[n] = 1 */
     float *tri_pick_pdf;    /* per triangle: probability that NEE picks it (0 if not emissive) */
+    const struct gb_environment *env; /* the scene's environment (not owned), or NULL */
+    float env_pick;         /* probability that NEE picks the environment (0: none, or black) */
     float scene_radius;     /* bounding-sphere radius (directional lights cover its disc) */
     float offset_scale;     /* gb_offset_ray_origin's length scale: 1, or for a scene smaller
                              * than a metre the power of two at or above its radius */
@@ -38,7 +41,9 @@ typedef struct gb_tracer {
 
 /* Builds the BVH (Embree errors are logged and return GB_EMBREE) and the emitter distribution
  * (by power: luminance(Le)·area·π for triangles, ×2 when double-sided; 4π·I for point and spot
- * lights; π·R²·E for directional lights). The scene must outlive the tracer. */
+ * lights; π·R²·E for directional lights; π·R²·∫luminance(L)dω for the environment, the power
+ * it sends through the scene's bounding sphere of radius R, as a directional light's π·R²·E).
+ * The scene (and its environment) must outlive the tracer. */
 gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out);
 void gb_tracer_destroy(gb_tracer *tracer);
 

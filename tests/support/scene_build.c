@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scene/environment.h"
+
 static void *xrealloc(void *p, size_t n)
 {
     void *q = realloc(p, n ? n : 1);
@@ -35,7 +37,65 @@ void gb_sb_free(gb_scene *s)
     free(s->materials);
     free(s->lights);
     free(s->cameras);
+    gb_environment_free(s->env);
     free(s);
+}
+
+void gb_sb_environment(gb_scene *s, int w, int h, const float *rgb, const float *color, float strength,
+                       float rotate_deg)
+{
+    gb_env_settings e;
+    memset(&e, 0, sizeof e);
+    if (w == 0) {
+        memcpy(e.color, color, sizeof e.color);
+        e.set |= GB_ENV_SET_COLOR;
+    } else {
+        strcpy(e.map, "<test map>");
+        e.set |= GB_ENV_SET_MAP;
+    }
+    e.strength = strength;
+    e.rotate_deg = rotate_deg;
+    e.set |= GB_ENV_SET_STRENGTH | GB_ENV_SET_ROTATE;
+    gb_environment_free(s->env);
+    s->env = NULL;
+    if (gb_environment_create("<test map>", w, h, rgb, &e, &s->env) != GB_OK)
+        abort();
+}
+
+float *gb_sb_sky_texels(int w, int h)
+{
+    float *rgb = malloc(sizeof(float) * 3 * (size_t)w * (size_t)h);
+    if (!rgb)
+        abort();
+    const double pi = 3.14159265358979323846;
+    const double sun_s = 0.6, sun_elev = 35.0 * pi / 180.0, sun_r = 1.2 * pi / h;
+    const double sx = cos(sun_elev) * cos(2.0 * pi * (sun_s - 0.5)), sy = sin(sun_elev),
+                 sz = cos(sun_elev) * sin(2.0 * pi * (sun_s - 0.5));
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            double s = (i + 0.5) / w, t = (j + 0.5) / h, theta = pi * t, phi = 2.0 * pi * (s - 0.5);
+            double dx = sin(theta) * cos(phi), dy = cos(theta), dz = sin(theta) * sin(phi);
+            float *p = &rgb[3 * ((size_t)j * w + i)];
+            if (dy > 0.0) {
+                int quad = (int)(4.0 * s) & 3;
+                static const float tint[4][3] = {{1.0f, 0.9f, 0.8f}, {0.8f, 1.0f, 0.9f}, {0.9f, 0.8f, 1.0f},
+                                                 {1.0f, 1.0f, 0.7f}};
+                p[0] = (float)(0.2 + 0.8 * dy) * tint[quad][0];
+                p[1] = (float)(0.35 + 0.65 * dy) * tint[quad][1];
+                p[2] = (float)(0.8 + 0.2 * dy) * tint[quad][2];
+            } else {
+                p[0] = 0.12f;
+                p[1] = 0.09f;
+                p[2] = 0.06f;
+            }
+            double c = dx * sx + dy * sy + dz * sz;
+            if (c > cos(sun_r)) {
+                p[0] += 100.0f;
+                p[1] += 90.0f;
+                p[2] += 75.0f;
+            }
+        }
+    return rgb;
 }
 
 gb_material gb_sb_lambert(float r, float g, float b, float le_r, float le_g, float le_b, int double_sided)

@@ -27,6 +27,19 @@ void gb_sb_box_inward(gb_scene *s, float half, uint32_t mat);
 void gb_sb_camera(gb_scene *s, const float *origin, const float *forward, const float *up, float yfov);
 void gb_sb_point_light(gb_scene *s, const float *pos, float r, float g, float b);
 
+/* Gives s an environment (scene/environment.h): a map of w × h texels (rgb: 3 floats each, row 0
+ * at the zenith) or, with w = h = 0, the constant colour; times strength, turned by rotate_deg.
+ * gb_sb_free() frees it. */
+void gb_sb_environment(gb_scene *s, int w, int h, const float *rgb, const float *color, float strength,
+                       float rotate_deg);
+
+/* Texels (3 floats each, malloc'd) of a w × h test sky that nothing about it is symmetric: a sky
+ * brightening from blue at the horizon toward white at the zenith, its four quadrants of longitude
+ * tinted differently, a dim brown ground below the horizon, and a small sun (radiance ~100, of
+ * radius 1.2 texel heights: about 5 texels) 35° above the horizon at s = 0.6, which gives a
+ * horizontal plane about as much light as the rest of the sky. */
+float *gb_sb_sky_texels(int w, int h);
+
 /* Computes bounds; call after adding geometry. */
 void gb_sb_finish(gb_scene *s);
 

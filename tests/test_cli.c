@@ -16,6 +16,7 @@
 #include "core/alloc.h"
 #include "core/file.h"
 #include "image/exr.h"
+#include "stb_image_write.h"
 #include "support/cli_run.h"
 
 #define run gb_test_run
@@ -194,6 +195,112 @@ static void test_cli_interrupt_and_resume(void **state)
     assert_true(no_tmp_files());
 }
 
+/* ---- The environment light's options and extras (scene/environment.h) ---- */
+
+/* A one-triangle glTF (facing up, no camera, no light) whose scenes[0].extras are extras. */
+static void write_env_scene(const char *name, const char *extras)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", gb_test_dir, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f,
+            "{\"asset\": {\"version\": \"2.0\"}, \"scene\": 0, \"scenes\": [{\"nodes\": [0], \"extras\": %s}],"
+            " \"nodes\": [{\"mesh\": 0}], \"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 0}}]}],"
+            " \"accessors\": [{\"bufferView\": 0, \"componentType\": 5126, \"count\": 3, \"type\": \"VEC3\","
+            " \"min\": [0, 0, -1], \"max\": [1, 0, 0]}], \"bufferViews\": [{\"buffer\": 0, \"byteLength\": 36}],"
+            " \"buffers\": [{\"byteLength\": 36, \"uri\": \"data:application/octet-stream;base64,"
+            "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAAAAAAIC/\"}]}\n",
+            extras);
+    fclose(f);
+}
+
+/* Runs args expecting exit code rc and, when want is given, that the output contains it. */
+static void run_expect(const char *args, int rc, const char *want)
+{
+    int got = run(args, "env.txt");
+    char *out = slurp("env.txt");
+    assert_non_null(out);
+    if (got != rc || (want && !strstr(out, want)))
+        fail_msg("'%s' exited %d (want %d) with: %s (want '%s')", args, got, rc, out, want ? want : "");
+    free(out);
+}
+
+static void test_cli_env_options_errors_and_stats(void **state)
+{
+    (void)state;
+    char path[512];
+    float sky[3 * 8 * 4];
+    for (int i = 0; i < 3 * 8 * 4; i++)
+        sky[i] = 0.25f + 0.1f * (float)(i % 7);
+    snprintf(path, sizeof path, "%s/sky.hdr", gb_test_dir);
+    assert_true(stbi_write_hdr(path, 8, 4, 3, sky) != 0);
+    /* Usage errors (exit 2) name the option. */
+    run_expect("render -o e.exr --env-color 1,2", 2, "--env-color must be R,G,B");
+    run_expect("render -o e.exr --env-color 1,x,2", 2, "--env-color must be R,G,B");
+    run_expect("render -o e.exr --env-color 1,1,-1", 2, "--env-color must be R,G,B");
+    run_expect("render -o e.exr --env-strength -2", 2, "--env-strength must be");
+    run_expect("render -o e.exr --env-rotate nan", 2, "--env-rotate must be");
+    run_expect("render -o e.exr --env sky.hdr --env-color 1,1,1", 2, "exclude each other");
+    run_expect("render -o e.exr --spp 1 --width 8 --env-strength 2", 2, "needs an environment");
+    /* Bad maps (exit 1) name the file; no image is written. */
+    run_expect("render -o e.exr --spp 1 --width 8 --env missing.hdr", 1, "missing.hdr: cannot open the environment map");
+    write_env_scene("text.hdr", "{}");
+    run_expect("render -o e.exr --spp 1 --width 8 --env text.hdr", 1, "text.hdr: not an environment map");
+    assert_false(exists("e.exr"));
+    /* A map, in both integrators; the stats say what lit the scene. */
+    run_expect("render --mode pt -o e.exr --stats e.json --spp 1 --width 8 --env sky.hdr --env-strength 2 "
+               "--env-rotate 45 --quiet", 0, NULL);
+    char *j = slurp("e.json");
+    assert_non_null(j);
+    if (!strstr(j, "\"environment\": {\"map\": \"sky.hdr\", \"width\": 8, \"height\": 4, \"strength\": 2, "
+                   "\"rotate_deg\": 45"))
+        fail_msg("stats: %s", j);
+    free(j);
+    run_expect("render --mode gbgi -o e.exr --stats e.json --spp 1 --width 8 --env-color 0.5,1,2 --quiet", 0, NULL);
+    j = slurp("e.json");
+    assert_non_null(j);
+    if (!strstr(j, "\"environment\": {\"map\": null, \"color\": [0.5, 1, 2], \"strength\": 1"))
+        fail_msg("stats: %s", j);
+    free(j);
+    run_expect("render --mode pt -o e.exr --stats e.json --spp 1 --width 8 --quiet", 0, NULL);
+    j = slurp("e.json");
+    assert_non_null(j);
+    assert_non_null(strstr(j, "\"environment\": null"));
+    free(j);
+    /* From the scene's extras (the map's path relative to the scene's folder), and the options
+     * over them. */
+    assert_int_equal(mkdir((snprintf(path, sizeof path, "%s/sub", gb_test_dir), path), 0755), 0);
+    snprintf(path, sizeof path, "%s/sub/sky.hdr", gb_test_dir);
+    assert_true(stbi_write_hdr(path, 8, 4, 3, sky) != 0);
+    write_env_scene("sub/env.gltf", "{\"env\": \"sky.hdr\", \"env_strength\": 3, \"env_rotate\": -90}");
+    run_expect("render sub/env.gltf --mode pt -o e.exr --stats e.json --spp 1 --width 8 --quiet", 0, NULL);
+    j = slurp("e.json");
+    assert_non_null(j);
+    if (!strstr(j, "\"map\": \"sub/sky.hdr\", \"width\": 8, \"height\": 4, \"strength\": 3, \"rotate_deg\": -90"))
+        fail_msg("stats: %s", j);
+    free(j);
+    run_expect("render sub/env.gltf --mode pt -o e.exr --stats e.json --spp 1 --width 8 --env-color 1,1,1 "
+               "--env-rotate 10 --quiet", 0, NULL);
+    j = slurp("e.json");
+    assert_non_null(j);
+    if (!strstr(j, "\"map\": null, \"color\": [1, 1, 1], \"strength\": 3, \"rotate_deg\": 10"))
+        fail_msg("stats: %s", j);
+    free(j);
+    /* Bad extras: errors naming the file, the scene and the key. */
+    write_env_scene("sub/escape.gltf", "{\"env\": \"../sky.hdr\"}");
+    run_expect("render sub/escape.gltf -o e.exr --spp 1", 1, "sub/escape.gltf: scene 0: extras.env \"../sky.hdr\" escapes");
+    write_env_scene("sub/both.gltf", "{\"env\": \"sky.hdr\", \"env_color\": [1, 1, 1]}");
+    run_expect("render sub/both.gltf -o e.exr --spp 1", 1, "sub/both.gltf: scene 0: extras.env and extras.env_color");
+    write_env_scene("sub/color.gltf", "{\"env_color\": [1, -1, 1]}");
+    run_expect("render sub/color.gltf -o e.exr --spp 1", 1, "sub/color.gltf: scene 0: extras.env_color must be");
+    write_env_scene("sub/strength.gltf", "{\"env_color\": [1, 1, 1], \"env_strength\": \"2\"}");
+    run_expect("render sub/strength.gltf -o e.exr --spp 1", 1, "sub/strength.gltf: scene 0: extras.env_strength must be");
+    write_env_scene("sub/nofile.gltf", "{\"env\": \"none.exr\"}");
+    run_expect("render sub/nofile.gltf -o e.exr --spp 1", 1, "sub/none.exr: cannot open the environment map");
+    assert_true(no_tmp_files());
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -203,6 +310,7 @@ int main(void)
         cmocka_unit_test(test_cli_gbgi_stats_keys),
         cmocka_unit_test(test_cli_deterministic_bytes),
         cmocka_unit_test(test_cli_interrupt_and_resume),
+        cmocka_unit_test(test_cli_env_options_errors_and_stats),
     };
     return cmocka_run_group_tests(tests, gb_test_dir_setup, gb_test_dir_teardown);
 }

@@ -438,6 +438,61 @@ static void test_pt_env_white_furnace_sphere(void **state)
     gb_sb_free(s);
 }
 
+/* The environment beside another light: NEE picks it half of the time (all of the time alone,
+ * gb_tracer_create), and the plane under a uniform sky L with a point light of intensity I at
+ * height h has radiance ρ·L + ρ/π · I·h/d³ (d the distance to the light), averaged here over
+ * each pixel's footprint (4×4 sub-samples). The pick itself is noise (a sample takes either
+ * light, at twice its share): the pixels' ratios to the answer spread by ~4% at 256 spp. Their
+ * mean must be 1 within 4 standard errors (that spread / √256) and 1%, and no pixel further
+ * than 5 spreads from it (measured: +0.40%, 1.7 standard errors; worst 2.7 spreads). */
+static void test_pt_env_beside_a_point_light(void **state)
+{
+    (void)state;
+    const float rho = 0.5f, L[3] = {0.4f, 0.4f, 0.4f}, I = 2.0f, h = 0.6f;
+    gb_scene *s = plane_scene(rho, rho, rho);
+    gb_sb_environment(s, 0, 0, NULL, L, 1.0f, 0.0f);
+    gb_tracer *tr = NULL;
+    assert_int_equal(gb_tracer_create(s, &tr), GB_OK);
+    assert_true(tr->env_pick == 1.0f);
+    gb_tracer_destroy(tr);
+    const float lp[3] = {0.1f, h, 0.15f};
+    gb_sb_point_light(s, lp, I, I, I);
+    assert_int_equal(gb_tracer_create(s, &tr), GB_OK);
+    assert_true(fabsf(tr->env_pick - 0.5f) < 1e-6f);
+    gb_tracer_destroy(tr);
+    const int w = 16, hh = 16;
+    gb_film film;
+    render(s, w, hh, 256, 32, 2, 8, &film);
+    gb_view view;
+    gb_view_init(&view, &s->cameras[0], w, hh);
+    const float *cam = s->cameras[0].origin;
+    double r1 = 0.0, r2 = 0.0, worst = 0.0, ratio[16 * 16];
+    for (int y = 0; y < hh; y++)
+        for (int x = 0; x < w; x++) {
+            double ref = 0.0;
+            for (int j = 0; j < 4; j++)
+                for (int i = 0; i < 4; i++) {
+                    gb_vec3 d = gb_view_ray_dir(&view, x + (i + 0.5f) / 4, y + (j + 0.5f) / 4);
+                    double t = -cam[1] / d.y, px = cam[0] + t * d.x, pz = cam[2] + t * d.z;
+                    double dx = lp[0] - px, dz = lp[2] - pz, d2 = dx * dx + h * h + dz * dz;
+                    ref += (rho * L[0] + rho / M_PI * I * h / (d2 * sqrt(d2))) / 16.0;
+                }
+            double q = film.sum[3 * (y * w + x)] / film.spp / ref;
+            ratio[y * w + x] = q;
+            r1 += q / (w * hh);
+            r2 += q * q / (w * hh);
+        }
+    double sd = sqrt(fmax(r2 - r1 * r1, 0.0)), se = sd / sqrt((double)(w * hh));
+    for (int i = 0; i < w * hh; i++)
+        worst = fmax(worst, fabs(ratio[i] - 1.0) / sd);
+    printf("sky beside a point light: mean ratio to the answer %.5f (se %.5f, pixel spread %.4f), worst pixel %.2f "
+           "spreads away\n", r1, se, sd, worst);
+    assert_true(fabs(r1 - 1.0) < 4.0 * se && fabs(r1 - 1.0) < 0.01);
+    assert_true(worst < 5.0);
+    gb_film_cleanup(&film);
+    gb_sb_free(s);
+}
+
 /* --env-rotate on the image: camera rays only (max depth 1), the sky map seen from a camera
  * looking along +X with no rotation and from one looking along −X with 180°: the same image
  * (the second camera's rays are the first's turned by 180° about +Y, which the rotation turns
@@ -496,6 +551,7 @@ int main(void)
         cmocka_unit_test(test_pt_env_plane_under_uniform_sky),
         cmocka_unit_test(test_pt_env_plane_under_map),
         cmocka_unit_test(test_pt_env_white_furnace_sphere),
+        cmocka_unit_test(test_pt_env_beside_a_point_light),
         cmocka_unit_test(test_pt_env_rotate_180_mirrors_360_identity),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -86,12 +86,18 @@ static gb_status build_emitters(gb_tracer *tr)
     if (s->env && s->env->flux > 0.0) {
         tr->emitters[k].kind = GB_EMITTER_ENVIRONMENT;
         tr->emitters[k].index = 0;
-        power[k] = GB_PI * (double)tr->scene_radius * tr->scene_radius * s->env->flux;
+        power[k] = s->env->flux; /* any positive weight: its share is fixed below */
         k++;
     }
     double total = 0.0;
     for (uint32_t i = 0; i < count; i++)
         total += power[i];
+    if (s->env && s->env->flux > 0.0 && count > 1 && total > power[count - 1]) {
+        /* The environment takes half of the NEE samples when other lights exist (gb_tracer_create). */
+        double others = total - power[count - 1];
+        power[count - 1] = others;
+        total = 2.0 * others;
+    }
     tr->num_emitters = total > 0.0 ? count : 0;
     tr->emitter_cdf[0] = 0.0f;
     double acc = 0.0;

@@ -41,8 +41,13 @@ typedef struct gb_tracer {
 
 /* Builds the BVH (Embree errors are logged and return GB_EMBREE) and the emitter distribution
  * (by power: luminance(Le)·area·π for triangles, ×2 when double-sided; 4π·I for point and spot
- * lights; π·R²·E for directional lights; π·R²·∫luminance(L)dω for the environment, the power
- * it sends through the scene's bounding sphere of radius R, as a directional light's π·R²·E).
+ * lights; π·R²·E for directional lights). The environment, when the scene has one, takes half
+ * of the picks (all of them alone). By power (π·R²·∫luminance(L)dω, what it sends through the
+ * scene's bounding sphere) it took 99.9% outdoors beside a lamp and 90% in the Cornell box open
+ * to a grey sky, where most shading points see it only through the opening. 48×32, 16 spp,
+ * relMSE over four seeds against 4096 spp, by power / ½ / ¼ / ¾: outdoors pt 2.35 / 0.050 /
+ * 0.099 / 0.032, gbgi 0.28 / 0.0064 / 0.0105 / 0.0045; Cornell pt 0.047 / 0.019 / 0.017 /
+ * 0.026, gbgi 0.0032 / 0.0022 / 0.0022 / 0.0025.
  * The scene (and its environment) must outlive the tracer. */
 gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out);
 void gb_tracer_destroy(gb_tracer *tracer);

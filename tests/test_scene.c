@@ -19,6 +19,7 @@
 
 #include "core/alloc.h"
 #include "core/log.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
 
 static char g_log[65536];
@@ -410,6 +411,31 @@ static void test_gltf_zero_normal_degenerate_no_emitter(void **st)
     gb_scene_free(s);
 }
 
+/* scenes/outdoor/boxes.gltf names its sky in scenes[0].extras: the loader resolves the map
+ * against the scene's folder, keeps the rotation, says nothing about a missing emitter, and
+ * the map it names loads (128 × 64, the sun brighter than any sky texel). */
+static void test_gltf_environment_extras(void **st)
+{
+    (void)st;
+    gb_scene *s = load_ok("outdoor", "boxes.gltf");
+    assert_true((s->env_extras.set & GB_ENV_SET_MAP) && (s->env_extras.set & GB_ENV_SET_ROTATE));
+    assert_false(s->env_extras.set & (GB_ENV_SET_COLOR | GB_ENV_SET_STRENGTH));
+    char want[4096];
+    path_of(want, sizeof want, "outdoor", "sky.hdr");
+    assert_string_equal(s->env_extras.map, want);
+    assert_true(s->env_extras.rotate_deg == 200.0f);
+    assert_null(s->env);
+    assert_null(strstr(g_log, "no emitter"));
+    assert_int_equal(gb_environment_load(&s->env_extras, &s->env), GB_OK);
+    assert_int_equal(s->env->width, 128);
+    assert_int_equal(s->env->height, 64);
+    float peak = 0.0f;
+    for (size_t i = 0; i < 3u * 128u * 64u; i++)
+        peak = fmaxf(peak, s->env->rgb[i]);
+    assert_true(peak > 50.0f);
+    gb_scene_free(s); /* frees the environment too */
+}
+
 static void test_cornell_builtin(void **st)
 {
     (void)st;
@@ -623,6 +649,7 @@ int main(void)
         cmocka_unit_test(test_gltf_material_extensions),
         cmocka_unit_test(test_gltf_strip_fan_points),
         cmocka_unit_test(test_gltf_zero_normal_degenerate_no_emitter),
+        cmocka_unit_test(test_gltf_environment_extras),
         cmocka_unit_test(test_cornell_builtin),
         cmocka_unit_test(test_cornell_gltf_matches_builtin),
         cmocka_unit_test(test_gltf_rejects_bad_inputs),

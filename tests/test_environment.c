@@ -348,46 +348,41 @@ static void test_env_reads_hdr_and_exr(void **state)
     }
 }
 
-/* Bad maps: a missing file, a file that is neither format, a truncated .hdr, a NaN and an
- * infinite texel: each an error naming the file (and the texel), no environment; negative
- * texels are clamped to 0 with a warning that counts them. */
+/* Writes contents (NULL: nothing, the file is left missing) to gb_test_dir/name, loads it as a
+ * map and expects status st, no environment and want in the log. */
+static void expect_bad_map(const char *name, const char *contents, gb_status st, const char *want)
+{
+    gb_env_settings s = settings(1.0f, 0.0f);
+    snprintf(s.map, sizeof s.map, "%s/%s", gb_test_dir, name);
+    if (contents) {
+        FILE *f = fopen(s.map, "w");
+        assert_non_null(f);
+        fputs(contents, f);
+        fclose(f);
+    }
+    gb_environment *e = (gb_environment *)&s; /* must come back NULL */
+    FILE *lf = log_begin();
+    assert_int_equal(gb_environment_load(&s, &e), st);
+    assert_null(e);
+    log_end(lf);
+    if (!strstr(g_log, want))
+        fail_msg("log lacks '%s': %s", want, g_log);
+}
+
+/* Bad maps: a missing file, a file that is neither format, a truncated .hdr (a valid header
+ * over missing pixels), a NaN and an infinite texel: each an error naming the file (and the
+ * texel), no environment; negative texels are clamped to 0 with a warning that counts them. */
 static void test_env_bad_maps(void **state)
 {
     (void)state;
     char path[512];
+    expect_bad_map("none.hdr", NULL, GB_IO, "none.hdr: cannot open the environment map");
+    expect_bad_map("text.hdr", "this is not an image\n", GB_UNSUPPORTED, "text.hdr: not an environment map");
+    expect_bad_map("cut.hdr", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 64 +X 128\n", GB_UNSUPPORTED,
+                   "cut.hdr: cannot decode");
     gb_env_settings s = settings(1.0f, 0.0f);
-    gb_environment *e = (gb_environment *)&s; /* must come back NULL */
-    FILE *lf = log_begin();
-    snprintf(s.map, sizeof s.map, "%s/none.hdr", gb_test_dir);
-    assert_int_equal(gb_environment_load(&s, &e), GB_IO);
-    assert_null(e);
-    assert_non_null(strstr(g_log, "none.hdr"));
-    log_end(lf);
-
-    snprintf(path, sizeof path, "%s/text.hdr", gb_test_dir);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs("this is not an image\n", f);
-    fclose(f);
-    snprintf(s.map, sizeof s.map, "%s", path);
-    lf = log_begin();
-    assert_int_equal(gb_environment_load(&s, &e), GB_UNSUPPORTED);
-    assert_null(e);
-    assert_non_null(strstr(g_log, "text.hdr: not an environment map"));
-    log_end(lf);
-
-    /* A valid header over missing pixels. */
-    snprintf(path, sizeof path, "%s/cut.hdr", gb_test_dir);
-    f = fopen(path, "w");
-    assert_non_null(f);
-    fputs("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 64 +X 128\n", f);
-    fclose(f);
-    snprintf(s.map, sizeof s.map, "%s", path);
-    lf = log_begin();
-    assert_int_equal(gb_environment_load(&s, &e), GB_UNSUPPORTED);
-    assert_null(e);
-    assert_non_null(strstr(g_log, "cut.hdr: cannot decode"));
-    log_end(lf);
+    gb_environment *e = NULL;
+    FILE *lf;
 
     float rgb[3 * 4 * 2];
     for (int i = 0; i < 24; i++)

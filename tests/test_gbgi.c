@@ -1052,36 +1052,6 @@ static void test_gbgi_emit_rays_as_pt(void **state)
 
 /* ---- The environment light (scene/environment.h) in gbgi ---- */
 
-/* The Lambertian plane of test_pt.c (2 km square, seen straight down from 1 m): it sees only the
- * sky, so its radiance is ρ/π·E everywhere, E its irradiance. */
-static gb_scene *env_plane_scene(float rho)
-{
-    gb_scene *s = gb_sb_new();
-    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(rho, rho, rho, 0, 0, 0, 0));
-    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
-    gb_sb_quad(s, f0, f1, f2, f3, m);
-    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
-    gb_sb_camera(s, cam, fwd, up, 1.0f);
-    gb_sb_finish(s);
-    return s;
-}
-
-/* E of the plane under e by the midpoint rule (test_pt.c's sky_irradiance), channel mean. */
-static double env_plane_irradiance(const gb_environment *e)
-{
-    const int nt = 1500, np = 3000;
-    double E = 0.0;
-    for (int it = 0; it < nt; it++) {
-        double th = 0.5 * M_PI * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * M_PI / nt) * (2.0 * M_PI / np);
-        for (int ip = 0; ip < np; ip++) {
-            double ph = 2.0 * M_PI * (ip + 0.5) / np;
-            gb_vec3 l = gb_environment_eval(e, gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph))));
-            E += (l.x + l.y + l.z) / 3.0 * w;
-        }
-    }
-    return E;
-}
-
 /* A plane under a sky sees nothing but the sky, so voxels that share light samples and
  * continuations share them with records lit alike: gbgi's mean is ρ/π·E as pt's is, under a
  * uniform sky (E = π·L: ρ·L) and under the test sky map (its sun, turned 30°). gbgi's pixels
@@ -1093,14 +1063,16 @@ static void test_gbgi_env_plane_under_sky(void **state)
 {
     NEED_DEVICE(state);
     for (int map = 0; map < 2; map++) {
-        gb_scene *s = env_plane_scene(0.6f);
+        gb_scene *s = gb_sb_sky_plane_scene(0.6f, 0.6f, 0.6f);
         float *sky = gb_sb_sky_texels(64, 32);
         const float L[3] = {1.0f, 1.0f, 1.0f};
         if (map)
             gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, 30.0f);
         else
             gb_sb_environment(s, 0, 0, NULL, L, 1.0f, 0.0f);
-        double expect = 0.6 / M_PI * env_plane_irradiance(s->env), m = 0.0, m2 = 0.0;
+        double E[3];
+        gb_sb_env_irradiance_up(s->env, E);
+        double expect = 0.6 / M_PI * (E[0] + E[1] + E[2]) / 3.0, m = 0.0, m2 = 0.0;
         const int seeds = 4;
         for (uint64_t seed = 1; seed <= (uint64_t)seeds; seed++) {
             gb_render_opts o;

@@ -317,20 +317,6 @@ static void film_channel(const gb_film *f, int c, double *mean, double *pixel_sd
     *pixel_sd = sqrt(var > 0.0 ? var : 0.0);
 }
 
-/* A Lambertian plane (2 km square, front face up) seen straight down from 1 m above it: it sees
- * only the sky, all of its upper hemisphere, and nothing else. */
-static gb_scene *plane_scene(float r, float g, float b)
-{
-    gb_scene *s = gb_sb_new();
-    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(r, g, b, 0, 0, 0, 0));
-    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
-    gb_sb_quad(s, f0, f1, f2, f3, m);
-    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
-    gb_sb_camera(s, cam, fwd, up, 1.0f);
-    gb_sb_finish(s);
-    return s;
-}
-
 /* Under a uniform sky of radiance L, the plane's irradiance is π·L and its radiance exactly ρ·L
  * (ρ/π · π·L), whatever the depth. Each channel's image mean must be within 4 standard errors
  * of it (the pixels are independent estimates of the same value) and within 1%. */
@@ -338,7 +324,7 @@ static void test_pt_env_plane_under_uniform_sky(void **state)
 {
     (void)state;
     const float rho[3] = {0.8f, 0.5f, 0.2f}, L[3] = {1.0f, 2.0f, 0.5f}, strength = 1.5f;
-    gb_scene *s = plane_scene(rho[0], rho[1], rho[2]);
+    gb_scene *s = gb_sb_sky_plane_scene(rho[0], rho[1], rho[2]);
     gb_sb_environment(s, 0, 0, NULL, L, strength, 0.0f);
     gb_film film;
     render(s, 16, 16, 64, 32, 2, 3, &film);
@@ -354,26 +340,6 @@ static void test_pt_env_plane_under_uniform_sky(void **state)
     gb_sb_free(s);
 }
 
-/* The plane's irradiance under the test sky (a sun and a gradient, turned 30°): E = ∫ L(ω)
- * cos θ dω over the upper hemisphere, by the midpoint rule on a 1500 × 3000 grid (the sun spans
- * ~5000 of its cells: ~1e-4 accurate). */
-static void sky_irradiance(const gb_environment *e, double *E)
-{
-    const int nt = 1500, np = 3000;
-    E[0] = E[1] = E[2] = 0.0;
-    for (int it = 0; it < nt; it++) {
-        double th = 0.5 * M_PI * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * M_PI / nt) * (2.0 * M_PI / np);
-        for (int ip = 0; ip < np; ip++) {
-            double ph = 2.0 * M_PI * (ip + 0.5) / np;
-            gb_vec3 d = gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph)));
-            gb_vec3 l = gb_environment_eval(e, d);
-            E[0] += l.x * w;
-            E[1] += l.y * w;
-            E[2] += l.z * w;
-        }
-    }
-}
-
 /* Under the test sky the plane's radiance is ρ/π·E: NEE's importance sampling of the map, its
  * MIS with BSDF sampling and the sun (half of E from 0.1% of the sphere) together. Within 4
  * standard errors and 1%. */
@@ -381,11 +347,11 @@ static void test_pt_env_plane_under_map(void **state)
 {
     (void)state;
     const float rho[3] = {0.6f, 0.6f, 0.6f};
-    gb_scene *s = plane_scene(rho[0], rho[1], rho[2]);
+    gb_scene *s = gb_sb_sky_plane_scene(rho[0], rho[1], rho[2]);
     float *sky = gb_sb_sky_texels(64, 32);
     gb_sb_environment(s, 64, 32, sky, NULL, 1.0f, 30.0f);
     double E[3];
-    sky_irradiance(s->env, E);
+    gb_sb_env_irradiance_up(s->env, E);
     gb_film film;
     render(s, 16, 16, 64, 32, 2, 4, &film);
     for (int c = 0; c < 3; c++) {
@@ -449,7 +415,7 @@ static void test_pt_env_beside_a_point_light(void **state)
 {
     (void)state;
     const float rho = 0.5f, L[3] = {0.4f, 0.4f, 0.4f}, I = 2.0f, h = 0.6f;
-    gb_scene *s = plane_scene(rho, rho, rho);
+    gb_scene *s = gb_sb_sky_plane_scene(rho, rho, rho);
     gb_sb_environment(s, 0, 0, NULL, L, 1.0f, 0.0f);
     gb_tracer *tr = NULL;
     assert_int_equal(gb_tracer_create(s, &tr), GB_OK);

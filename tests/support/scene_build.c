@@ -318,3 +318,33 @@ gb_scene *gb_sb_light_square_scene(void)
     gb_sb_finish(s);
     return s;
 }
+
+gb_scene *gb_sb_sky_plane_scene(float r, float g, float b)
+{
+    gb_scene *s = gb_sb_new();
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(r, g, b, 0, 0, 0, 0));
+    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
+    gb_sb_quad(s, f0, f1, f2, f3, m);
+    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
+    gb_sb_camera(s, cam, fwd, up, 1.0f);
+    gb_sb_finish(s);
+    return s;
+}
+
+void gb_sb_env_irradiance_up(const struct gb_environment *env, double *E)
+{
+    const int nt = 1500, np = 3000;
+    const double pi = 3.14159265358979323846;
+    E[0] = E[1] = E[2] = 0.0;
+    for (int it = 0; it < nt; it++) {
+        double th = 0.5 * pi * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * pi / nt) * (2.0 * pi / np);
+        for (int ip = 0; ip < np; ip++) {
+            double ph = 2.0 * pi * (ip + 0.5) / np;
+            gb_vec3 d = gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph)));
+            gb_vec3 l = gb_environment_eval(env, d);
+            E[0] += l.x * w;
+            E[1] += l.y * w;
+            E[2] += l.z * w;
+        }
+    }
+}

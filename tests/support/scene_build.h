@@ -40,6 +40,17 @@ void gb_sb_environment(gb_scene *s, int w, int h, const float *rgb, const float 
  * horizontal plane about as much light as the rest of the sky. */
 float *gb_sb_sky_texels(int w, int h);
 
+/* A finished scene: a Lambertian plane of albedo (r, g, b) (2 km square, front face up, y = 0)
+ * seen straight down from 1 m above it; it sees the sky (all of its upper hemisphere) and
+ * nothing else, so its radiance is ρ/π·E everywhere (E: gb_sb_env_irradiance_up). */
+gb_scene *gb_sb_sky_plane_scene(float r, float g, float b);
+
+/* Irradiance E[3] of an upward surface (normal +Y) under env: ∫ L(ω) cos θ dω over the upper
+ * hemisphere, by the midpoint rule on a 1500 × 3000 θ×φ grid (the test sky's sun spans ~5000 of
+ * its cells: ~1e-4 accurate). */
+struct gb_environment;
+void gb_sb_env_irradiance_up(const struct gb_environment *env, double *E);
+
 /* Computes bounds; call after adding geometry. */
 void gb_sb_finish(gb_scene *s);
 

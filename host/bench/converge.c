@@ -49,6 +49,7 @@
 #include "image/film.h"
 #include "image/metrics.h"
 #include "image/png.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
 #include "trace/render.h"
 #include "trace/tracer.h"
@@ -349,6 +350,14 @@ static gb_status ctx_open(bench_ctx *c, const bench_args *a, const char *path)
     gb_status st = gb_scene_load(path, NULL, &c->scene);
     if (st)
         return st;
+    /* The environment its extras name, as gbgi render lights it without --env options. */
+    gb_env_settings none, env;
+    memset(&none, 0, sizeof none);
+    if ((st = gb_env_settings_merge(&c->scene->env_extras, &none, &env)) ||
+        ((env.set & (GB_ENV_SET_MAP | GB_ENV_SET_COLOR)) && (st = gb_environment_load(&env, &c->scene->env)))) {
+        ctx_free(c);
+        return st;
+    }
     if ((st = gb_tracer_create(c->scene, &c->tracer))) {
         ctx_free(c);
         return st;

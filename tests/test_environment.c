@@ -15,6 +15,7 @@
 
 #include "stb_image_write.h"
 
+#include "core/alloc.h"
 #include "core/log.h"
 #include "image/exr.h"
 #include "scene/environment.h"
@@ -450,6 +451,42 @@ static void test_env_settings_merge(void **state)
     assert_true(out.color[1] == 0.5f && out.strength == 3.0f);
 }
 
+/* The k-th allocation fails (core/alloc.h's hook), for every k of loading a .hdr map: each
+ * load ends in GB_OK or a clean GB_NOMEM with no environment, and nothing leaks (the asan
+ * preset runs this with LeakSanitizer). */
+static void test_env_load_survives_every_failed_allocation(void **state)
+{
+    (void)state;
+    float *sky = gb_sb_sky_texels(16, 8);
+    gb_env_settings s = settings(1.0f, 10.0f);
+    snprintf(s.map, sizeof s.map, "%s/fault.hdr", gb_test_dir);
+    assert_true(stbi_write_hdr(s.map, 16, 8, 3, sky) != 0);
+    free(sky);
+    long before = gb_fault_count();
+    gb_environment *e = NULL;
+    assert_int_equal(gb_environment_load(&s, &e), GB_OK);
+    gb_environment_free(e);
+    long n = gb_fault_count() - before;
+    assert_true(n >= 5); /* texels read, texels kept, three sampling tables, the struct */
+    FILE *lf = log_begin();
+    int nomem = 0;
+    for (long k = 1; k <= n; k++) {
+        gb_fault_set(k);
+        gb_status st = gb_environment_load(&s, &e);
+        gb_fault_set(0);
+        assert_true(st == GB_OK || st == GB_NOMEM);
+        if (st == GB_NOMEM) {
+            assert_null(e);
+            nomem++;
+        }
+        gb_environment_free(e);
+        e = NULL;
+    }
+    log_end(lf);
+    printf("failing each of %ld allocations of a map's load: %d NOMEM\n", n, nomem);
+    assert_int_equal(nomem, n);
+}
+
 int main(void)
 {
     gb_log_set_level(GB_LOG_WARN);
@@ -462,6 +499,7 @@ int main(void)
         cmocka_unit_test(test_env_reads_hdr_and_exr),
         cmocka_unit_test(test_env_bad_maps),
         cmocka_unit_test(test_env_settings_merge),
+        cmocka_unit_test(test_env_load_survives_every_failed_allocation),
     };
     return cmocka_run_group_tests(tests, gb_test_dir_setup, gb_test_dir_teardown);
 }

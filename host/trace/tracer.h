@@ -12,12 +12,13 @@
  * per-triangle geometric data, and the light-selection distribution for next-event estimation.
  * Read-only after creation, so any number of threads may trace at once. */
 
-/* One light the NEE distribution can pick: an emissive triangle or a punctual light. */
-enum { GB_EMITTER_TRIANGLE = 0, GB_EMITTER_PUNCTUAL = 1 };
+/* One light the NEE distribution can pick: an emissive triangle, a punctual light or the
+ * environment (scene/environment.h). */
+enum { GB_EMITTER_TRIANGLE = 0, GB_EMITTER_PUNCTUAL = 1, GB_EMITTER_ENVIRONMENT = 2 };
 
 typedef struct gb_emitter {
     uint32_t kind;  /* GB_EMITTER_* */
-    uint32_t index; /* triangle index or gb_scene.lights index */
+    uint32_t index; /* triangle index or gb_scene.lights index (0 for the environment) */
 } gb_emitter;
 
 typedef struct gb_tracer {
@@ -30,6 +31,8 @@ typedef struct gb_tracer {
     gb_emitter *emitters;
     float *emitter_cdf;     /* num_emitters + 1 entries, cdf[0] = 0, cdf[n] = 1 */
     float *tri_pick_pdf;    /* per triangle: probability that NEE picks it (0 if not emissive) */
+    const struct gb_environment *env; /* the scene's environment (not owned), or NULL */
+    float env_pick;         /* probability that NEE picks the environment (0: none, or black) */
     float scene_radius;     /* bounding-sphere radius (directional lights cover its disc) */
     float offset_scale;     /* gb_offset_ray_origin's length scale: 1, or for a scene smaller
                              * than a metre the power of two at or above its radius */
@@ -38,7 +41,14 @@ typedef struct gb_tracer {
 
 /* Builds the BVH (Embree errors are logged and return GB_EMBREE) and the emitter distribution
  * (by power: luminance(Le)·area·π for triangles, ×2 when double-sided; 4π·I for point and spot
- * lights; π·R²·E for directional lights). The scene must outlive the tracer. */
+ * lights; π·R²·E for directional lights). The environment, when the scene has one, takes half
+ * of the picks (all of them alone). By power (π·R²·∫luminance(L)dω, what it sends through the
+ * scene's bounding sphere) it took 99.9% outdoors beside a lamp and 90% in the Cornell box open
+ * to a grey sky, where most shading points see it only through the opening. 48×32, 16 spp,
+ * relMSE over four seeds against 4096 spp, by power / ½ / ¼ / ¾: outdoors pt 2.35 / 0.050 /
+ * 0.099 / 0.032, gbgi 0.28 / 0.0064 / 0.0105 / 0.0045; Cornell pt 0.047 / 0.019 / 0.017 /
+ * 0.026, gbgi 0.0032 / 0.0022 / 0.0022 / 0.0025.
+ * The scene (and its environment) must outlive the tracer. */
 gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out);
 void gb_tracer_destroy(gb_tracer *tracer);
 

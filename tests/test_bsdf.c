@@ -321,7 +321,7 @@ static void test_bsdf_smooth_glass(void **state)
             assert_true(gb_bsdf_is_delta(&b));
             for (int a = 0; a <= 178; a += 2) {
                 gb_vec3 wo = dir_deg((float)a + (a == 90 ? 0.5f : 0.0f), 25.0f);
-                gb_bsdf_sampled sr, st;
+                gb_bsdf_sampled sr = {0}, st = {0};
                 int okr = gb_bsdf_sample(&b, wo, 0.0f, 0.3f, 0.3f, &sr);
                 int okt = gb_bsdf_sample(&b, wo, 0.9999f, 0.3f, 0.3f, &st);
                 assert_true(okr && okt);

@@ -15,9 +15,11 @@ _Static_assert(offsetof(gb_csr_params, chunk) == 16, "gb_csr_params row 1 starts
 _Static_assert(sizeof(gb_gbgi_params) == 96, "gb_gbgi_params is six 16-byte rows");
 _Static_assert(offsetof(gb_gbgi_params, num_records) == 32, "gb_gbgi_params row 2 starts at 32");
 _Static_assert(offsetof(gb_gbgi_params, flags) == 80, "gb_gbgi_params row 5 starts at 80");
-_Static_assert(sizeof(gb_material) == 80, "gb_material is five 16-byte rows");
+_Static_assert(sizeof(gb_material) == 112, "gb_material is seven 16-byte rows");
 _Static_assert(offsetof(gb_material, transmission) == 48, "gb_material row 3 starts at 48");
-_Static_assert(sizeof(gb_bsdf) == 48, "gb_bsdf is uploaded as is: 12 scalars, no padding");
+_Static_assert(offsetof(gb_material, base_alpha) == 80, "gb_material row 5 starts at 80");
+_Static_assert(offsetof(gb_material, clearcoat_roughness) == 96, "gb_material row 6 starts at 96");
+_Static_assert(sizeof(gb_bsdf) == 64, "gb_bsdf is uploaded as is: 16 scalars, no implicit padding");
 
 /* A translation unit must declare something under -Wpedantic. */
 typedef int gb_layout_check_unit;

@@ -115,7 +115,7 @@ static int scene_lambert_only(const gb_scene *sc)
 {
     for (uint32_t m = 0; m < sc->num_materials; m++) {
         const gb_material *mat = &sc->materials[m];
-        if (mat->metallic > 0.0f || mat->transmission > 0.0f || mat->specular > 0.0f)
+        if (mat->metallic > 0.0f || mat->transmission > 0.0f || mat->specular > 0.0f || mat->clearcoat > 0.0f)
             return 0;
     }
     return 1;

@@ -184,12 +184,14 @@ static gb_status group_by(const uint32_t *group, uint32_t n, uint32_t groups, ui
 
 
 /* A voxel's representative BSDF (DESIGN §5): its material with the mean albedo of its records
- * (textures included) as base colour. */
+ * (textures included) as base colour, and its clearcoat factors. */
 static gb_bsdf material_bsdf(const gb_material *m, gb_vec3 albedo)
 {
-    return gb_bsdf_make(albedo, m->metallic, m->roughness,
-                        gb_v3(m->specular_color[0], m->specular_color[1], m->specular_color[2]), m->specular,
-                        m->transmission, m->ior, m->flags);
+    gb_bsdf b = gb_bsdf_make(albedo, m->metallic, m->roughness,
+                             gb_v3(m->specular_color[0], m->specular_color[1], m->specular_color[2]), m->specular,
+                             m->transmission, m->ior, m->flags);
+    gb_bsdf_add_coat(&b, m->clearcoat, m->clearcoat_roughness);
+    return b;
 }
 
 gb_status gb_graph_build_host(const gb_scene *sc, const gb_records *rec, gb_gbgi_params grid,

@@ -75,6 +75,9 @@ static gb_material lambert(float r, float g, float b)
     m.ior = 1.5f;
     m.base_color_tex = m.metal_rough_tex = m.emissive_tex = m.normal_tex = -1;
     m.normal_scale = 1.0f;
+    m.base_alpha = 1.0f;
+    m.alpha_cutoff = 0.5f;
+    m.clearcoat_tex = m.clearcoat_rough_tex = -1;
     return m;
 }
 

@@ -144,8 +144,13 @@ struct Ctx {
     size_t float_texels = 0; // float textures so far, against 2 × GB_SCENE_MAX_TEXELS
     // output
     GbVec<float> pos, nrm, uv;
+    // TEXCOORD_1 and COLOR_0 exist once a primitive has them: the vertices before it are then
+    // given the defaults (0, and opaque white).
+    GbVec<float> uv1, col;
+    bool has_uv1 = false, has_col = false;
     GbVec<uint32_t> idx, tri_mat;
     GbVec<gb_material> mats;
+    GbVec<gb_tex_map> maps;  // GB_TEX_SLOTS per material
     GbVec<gb_texture> texs;
     GbVec<gb_light> lights;
     std::vector<std::pair<int, gb_camera>> cams;  // (node, camera) for sorting by node
@@ -154,14 +159,14 @@ struct Ctx {
     std::vector<char> on_path;
     size_t instances = 0;
     size_t skipped_prims = 0;
-    // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0 accessors) with
+    // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0/1, COLOR_0) with
     // index lists of their own (the suite's 100k-triangle mesh: 552 primitives over one
     // 52k-vertex POSITION accessor): its values are checked once, and its transformed vertices
     // pushed once per node, at vert_base (with the node's matrix, compared on reuse).
-    std::set<std::array<int, 3>> checked_sets;
-    std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
+    std::set<std::array<int, 5>> checked_sets;
+    std::map<std::array<int, 6>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
-    bool warned_ext_tex = false, warned_alpha = false;
+    bool warned_ext_tex = false;
     ~Ctx()
     {
         for (size_t i = 0; i < texs.n; i++)
@@ -451,7 +456,7 @@ struct Acc {
     }
 };
 
-enum Sem { SEM_POSITION, SEM_NORMAL, SEM_TEXCOORD, SEM_INDICES };
+enum Sem { SEM_POSITION, SEM_NORMAL, SEM_TEXCOORD, SEM_COLOR, SEM_INDICES };
 
 bool comp_allowed(const Ctx &c, Sem sem, int ct, bool norm)
 {
@@ -466,6 +471,7 @@ bool comp_allowed(const Ctx &c, Sem sem, int ct, bool norm)
     case SEM_NORMAL: return f || (c.quantization && norm && (b || s));
     case SEM_TEXCOORD:
         return f || (norm && (ub || us)) || (c.quantization && (b || ub || s || us));
+    case SEM_COLOR: return f || (norm && (ub || us)) || (c.quantization && norm && (b || s));
     case SEM_INDICES:
         return !norm && (ub || us || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
     }
@@ -694,6 +700,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
         return it == pr.attributes.end() ? -1 : it->second;
     };
     int a_pos = attr("POSITION"), a_nrm = attr("NORMAL"), a_uv = attr("TEXCOORD_0");
+    int a_uv1 = attr("TEXCOORD_1"), a_col = attr("COLOR_0");
     if (a_pos < 0)
         fail(gb_errorf(GB_GLTF, "%s: %s: no POSITION attribute", n, whob));
     Acc P = get_accessor(c, a_pos, who, "POSITION", SEM_POSITION, TINYGLTF_TYPE_VEC3);
@@ -711,8 +718,26 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
             fail(gb_errorf(GB_GLTF, "%s: %s: TEXCOORD_0 has %zu elements but POSITION has %zu",
                            n, whob, T.count, nv));
     }
+    Acc T1, Col;
+    if (a_uv1 >= 0) {
+        T1 = get_accessor(c, a_uv1, who, "TEXCOORD_1", SEM_TEXCOORD, TINYGLTF_TYPE_VEC2);
+        if (T1.count != nv)
+            fail(gb_errorf(GB_GLTF, "%s: %s: TEXCOORD_1 has %zu elements but POSITION has %zu",
+                           n, whob, T1.count, nv));
+    }
+    if (a_col >= 0) {
+        // VEC3 or VEC4 (glTF); anything else is reported as not VEC3 by get_accessor.
+        int type = size_t(a_col) < c.model->accessors.size() &&
+                           c.model->accessors[size_t(a_col)].type == TINYGLTF_TYPE_VEC4
+                       ? TINYGLTF_TYPE_VEC4
+                       : TINYGLTF_TYPE_VEC3;
+        Col = get_accessor(c, a_col, who, "COLOR_0", SEM_COLOR, type);
+        if (Col.count != nv)
+            fail(gb_errorf(GB_GLTF, "%s: %s: COLOR_0 has %zu elements but POSITION has %zu", n,
+                           whob, Col.count, nv));
+    }
     // Raw values must be finite (the element index is only known here), once per vertex set.
-    const std::array<int, 3> set_key = {a_pos, a_nrm, a_uv};
+    const std::array<int, 5> set_key = {a_pos, a_nrm, a_uv, a_uv1, a_col};
     const bool checked = c.checked_sets.count(set_key) != 0;
     for (size_t i = 0; i < nv && !checked; i++)
         for (int k = 0; k < 3; k++) {
@@ -726,6 +751,14 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 fail(gb_errorf(GB_GLTF,
                                "%s: %s: TEXCOORD_0 element %zu is not finite (NaN or Inf)", n,
                                whob, i));
+            if (a_uv1 >= 0 && k < 2 && !std::isfinite(T1.get(i, k)))
+                fail(gb_errorf(GB_GLTF,
+                               "%s: %s: TEXCOORD_1 element %zu is not finite (NaN or Inf)", n,
+                               whob, i));
+            if (a_col >= 0 && (!std::isfinite(Col.get(i, k)) ||
+                               (k == 2 && Col.ncomp == 4 && !std::isfinite(Col.get(i, 3)))))
+                fail(gb_errorf(GB_GLTF, "%s: %s: COLOR_0 element %zu is not finite (NaN or Inf)",
+                               n, whob, i));
         }
     c.checked_sets.insert(set_key);
     // Index list (local vertex numbers).
@@ -792,8 +825,13 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
             d.ior = 1.5f;
             d.base_color_tex = d.metal_rough_tex = d.emissive_tex = d.normal_tex = -1;
             d.normal_scale = 1.0f;
+            d.base_alpha = 1.0f;
+            d.alpha_cutoff = 0.5f;
+            d.clearcoat_tex = d.clearcoat_rough_tex = -1;
             c.default_mat = int(c.mats.n);
             c.mats.push(d);
+            for (int k = 0; k < GB_TEX_SLOTS; k++)
+                c.maps.push(gb_tex_map{});
         }
         mat = uint32_t(c.default_mat);
     }
@@ -804,9 +842,33 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
     cofactor(M, C);
     double sgn = det < 0.0 ? -1.0 : 1.0;
     bool flip = det < 0.0;
+    // The first primitive with TEXCOORD_1 or COLOR_0 gives every vertex so far the defaults.
+    size_t nv_before = c.pos.n / 3;
+    if (a_uv1 >= 0 && !c.has_uv1) {
+        c.has_uv1 = true;
+        c.uv1.reserve(2 * nv_before);
+        for (size_t i = 0; i < 2 * nv_before; i++)
+            c.uv1.push(0.0f);
+    }
+    if (a_col >= 0 && !c.has_col) {
+        c.has_col = true;
+        c.col.reserve(4 * nv_before);
+        for (size_t i = 0; i < 4 * nv_before; i++)
+            c.col.push(1.0f);
+    }
+    // TEXCOORD_1 and COLOR_0 of local vertex i (defaults when this primitive has none).
+    auto push_extra = [&](size_t i) {
+        if (c.has_uv1) {
+            c.uv1.push(a_uv1 >= 0 ? float(T1.get(i, 0)) : 0.0f);
+            c.uv1.push(a_uv1 >= 0 ? float(T1.get(i, 1)) : 0.0f);
+        }
+        if (c.has_col)
+            for (int k = 0; k < 4; k++)
+                c.col.push(a_col < 0 || (k == 3 && Col.ncomp == 3) ? 1.0f : float(Col.get(i, k)));
+    };
     if (a_nrm >= 0) {
         // Shared vertices: pushed once per (vertex set, node).
-        const std::array<int, 4> vkey = {a_pos, a_nrm, a_uv, ni};
+        const std::array<int, 6> vkey = {a_pos, a_nrm, a_uv, a_uv1, a_col, ni};
         std::array<double, 16> mkey;
         std::copy(M.m, M.m + 16, mkey.begin());
         auto found = c.vert_base.find(vkey);
@@ -826,6 +888,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 c.nrm.push(l > 0.0 && std::isfinite(l) ? float(w[r] / l) : 0.0f);
             c.uv.push(a_uv >= 0 ? float(T.get(i, 0)) : 0.0f);
             c.uv.push(a_uv >= 0 ? float(T.get(i, 1)) : 0.0f);
+            push_extra(i);
         }
         for (size_t t = 0; t < ntri; t++) {
             uint32_t a = list[3 * t], b = list[3 * t + 1], d = list[3 * t + 2];
@@ -849,6 +912,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 push_position(c, M, p, who, v3[k], ni);
                 c.uv.push(a_uv >= 0 ? float(T.get(v3[k], 0)) : 0.0f);
                 c.uv.push(a_uv >= 0 ? float(T.get(v3[k], 1)) : 0.0f);
+                push_extra(v3[k]);
             }
             const float *p0 = c.pos.p + 3 * size_t(base), *p1 = p0 + 3, *p2 = p0 + 6;
             double e1[3], e2[3], fn[3];
@@ -1094,7 +1158,7 @@ void visit(Ctx &c, int ni, const Mat &parent, int depth)
 
 // ---- materials and textures ------------------------------------------------------------------
 
-int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *what, int texcoord)
+int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *what)
 {
     const tinygltf::Model &m = *c.model;
     const char *n = c.name;
@@ -1103,11 +1167,6 @@ int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *w
     if (size_t(ti) >= m.textures.size())
         fail(gb_errorf(GB_GLTF, "%s: %s: %s texture %d does not exist (%zu textures)", n,
                        who.c_str(), what, ti, m.textures.size()));
-    if (texcoord != 0 && !c.warned_texcoord) {
-        c.warned_texcoord = true;
-        gb_warnf("%s: %s: %s uses TEXCOORD_%d; gbgi reads every texture through TEXCOORD_0", n,
-                 who.c_str(), what, texcoord);
-    }
     auto key = std::make_pair(ti, srgb);
     auto found = c.tex_slot.find(key);
     if (found != c.tex_slot.end())
@@ -1171,6 +1230,95 @@ int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *w
 
 float clamp01(double v) { return float(v < 0.0 ? 0.0 : v > 1.0 ? 1.0 : v); }
 
+// Two finite numbers of a KHR_texture_transform array (offset, scale), or def when absent.
+void vec2_of(const Ctx &c, const tinygltf::Value &xf, const char *key, const double def[2],
+             double out[2], const std::string &who, const char *what)
+{
+    out[0] = def[0];
+    out[1] = def[1];
+    if (!xf.Has(key))
+        return;
+    const tinygltf::Value &a = xf.Get(key);
+    bool ok = a.IsArray() && a.ArrayLen() == 2;
+    for (int k = 0; ok && k < 2; k++) {
+        ok = a.Get(k).IsNumber() && std::isfinite(a.Get(k).GetNumberAsDouble());
+        if (ok)
+            out[k] = a.Get(k).GetNumberAsDouble();
+    }
+    if (!ok)
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s: KHR_texture_transform.%s is not 2 finite numbers",
+                       c.name, who.c_str(), what, key));
+}
+
+// How one textureInfo maps points to texture coordinates (gb_tex_map): its texCoord, and the
+// KHR_texture_transform in its extensions (xf, or NULL), whose texCoord overrides the other.
+// UV sets beyond TEXCOORD_1 are not loaded: such a reference reads TEXCOORD_0 (one warning).
+gb_tex_map tex_map_of(Ctx &c, int texcoord, const tinygltf::Value *xf, const std::string &who,
+                      const char *what)
+{
+    gb_tex_map map{};
+    if (xf && xf->IsObject()) {
+        static const double zero[2] = {0.0, 0.0}, one[2] = {1.0, 1.0};
+        double off[2], scl[2];
+        vec2_of(c, *xf, "offset", zero, off, who, what);
+        vec2_of(c, *xf, "scale", one, scl, who, what);
+        double rot = num(*xf, "rotation", 0.0, who + ": " + what + ": KHR_texture_transform", c);
+        gb_tex_map_transform(&map, float(off[0]), float(off[1]), float(rot), float(scl[0]),
+                             float(scl[1]));
+        if (xf->Has("texCoord")) {
+            const tinygltf::Value &t = xf->Get("texCoord");
+            if (!t.IsInt() || t.GetNumberAsInt() < 0)
+                fail(gb_errorf(GB_GLTF, "%s: %s: %s: KHR_texture_transform.texCoord is not an "
+                               "index", c.name, who.c_str(), what));
+            texcoord = t.GetNumberAsInt();
+        }
+    }
+    if (texcoord < 0)
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s: texCoord %d is negative", c.name, who.c_str(), what,
+                       texcoord));
+    if (texcoord > 1) {
+        if (!c.warned_texcoord) {
+            c.warned_texcoord = true;
+            gb_warnf("%s: %s: %s uses TEXCOORD_%d; gbgi reads TEXCOORD_0 and TEXCOORD_1 only "
+                     "(TEXCOORD_0 used)", c.name, who.c_str(), what, texcoord);
+        }
+        texcoord = 0;
+    }
+    map.texcoord = uint32_t(texcoord);
+    return map;
+}
+
+const tinygltf::Value *texture_transform(const tinygltf::ExtensionMap &ext)
+{
+    auto it = ext.find("KHR_texture_transform");
+    return it == ext.end() ? nullptr : &it->second;
+}
+
+// A textureInfo inside an extension object (ext.key, e.g. KHR_materials_clearcoat's): its
+// texture slot (-1 when absent) and mapping.
+int ext_texture(Ctx &c, const tinygltf::Value &ext, const char *key, int srgb, const std::string &who,
+                gb_tex_map *map)
+{
+    *map = gb_tex_map{};
+    if (!ext.Has(key))
+        return -1;
+    const tinygltf::Value &ti = ext.Get(key);
+    if (!ti.IsObject() || !ti.Has("index") || !ti.Get("index").IsInt())
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s has no texture index", c.name, who.c_str(), key));
+    int texcoord = 0;
+    if (ti.Has("texCoord")) {
+        if (!ti.Get("texCoord").IsInt())
+            fail(gb_errorf(GB_GLTF, "%s: %s: %s.texCoord is not an index", c.name, who.c_str(),
+                           key));
+        texcoord = ti.Get("texCoord").GetNumberAsInt();
+    }
+    const tinygltf::Value *xf = nullptr;
+    if (ti.Has("extensions") && ti.Get("extensions").Has("KHR_texture_transform"))
+        xf = &ti.Get("extensions").Get("KHR_texture_transform");
+    *map = tex_map_of(c, texcoord, xf, who, key);
+    return texture_slot(c, ti.Get("index").GetNumberAsInt(), srgb, who, key);
+}
+
 void warn_ext_texture(Ctx &c, const tinygltf::Value &ext, const char *const *keys, int mi,
                       const char *ename)
 {
@@ -1232,11 +1380,19 @@ void convert_material(Ctx &c, int mi)
                            n, whob, le, kMaxRadiance));
         g.emissive[k] = float(le);
     }
-    if (mt.alphaMode != "OPAQUE" && !c.warned_alpha) {
-        c.warned_alpha = true;
-        gb_warnf("%s: %s: alphaMode %s is ignored (rendered opaque)", n, whob,
-                 mt.alphaMode.c_str());
-    }
+    g.base_alpha = clamp01(finite(pbr.baseColorFactor[3], "baseColorFactor"));
+    if (mt.alphaMode == "OPAQUE")
+        g.alpha_mode = GB_ALPHA_OPAQUE;
+    else if (mt.alphaMode == "MASK")
+        g.alpha_mode = GB_ALPHA_MASK;
+    else if (mt.alphaMode == "BLEND")
+        g.alpha_mode = GB_ALPHA_BLEND;
+    else
+        fail(gb_errorf(GB_GLTF, "%s: %s: alphaMode \"%s\" is not OPAQUE, MASK or BLEND", n, whob,
+                       mt.alphaMode.c_str()));
+    if (!(finite(mt.alphaCutoff, "alphaCutoff") >= 0.0))
+        fail(gb_errorf(GB_GLTF, "%s: %s: alphaCutoff %g is negative", n, whob, mt.alphaCutoff));
+    g.alpha_cutoff = float(mt.alphaCutoff);
     g.specular = 1.0f;
     g.specular_color[0] = g.specular_color[1] = g.specular_color[2] = 1.0f;
     if (const tinygltf::Value *e = ext("KHR_materials_specular")) {
@@ -1277,23 +1433,49 @@ void convert_material(Ctx &c, int mi)
     }
     if (mt.doubleSided)
         g.flags |= GB_MAT_DOUBLE_SIDED;
-    g.base_color_tex = texture_slot(c, pbr.baseColorTexture.index, 1, who, "baseColorTexture",
-                                    pbr.baseColorTexture.texCoord);
+    gb_tex_map map[GB_TEX_SLOTS] = {};
+    g.base_color_tex = texture_slot(c, pbr.baseColorTexture.index, 1, who, "baseColorTexture");
     g.metal_rough_tex = texture_slot(c, pbr.metallicRoughnessTexture.index, 0, who,
-                                     "metallicRoughnessTexture",
-                                     pbr.metallicRoughnessTexture.texCoord);
-    g.emissive_tex = texture_slot(c, mt.emissiveTexture.index, 1, who, "emissiveTexture",
-                                  mt.emissiveTexture.texCoord);
-    g.normal_tex = texture_slot(c, mt.normalTexture.index, 0, who, "normalTexture",
-                                mt.normalTexture.texCoord);
+                                     "metallicRoughnessTexture");
+    g.emissive_tex = texture_slot(c, mt.emissiveTexture.index, 1, who, "emissiveTexture");
+    g.normal_tex = texture_slot(c, mt.normalTexture.index, 0, who, "normalTexture");
+    if (g.base_color_tex >= 0)
+        map[GB_TEX_BASE_COLOR] =
+            tex_map_of(c, pbr.baseColorTexture.texCoord,
+                       texture_transform(pbr.baseColorTexture.extensions), who, "baseColorTexture");
+    if (g.metal_rough_tex >= 0)
+        map[GB_TEX_METAL_ROUGH] =
+            tex_map_of(c, pbr.metallicRoughnessTexture.texCoord,
+                       texture_transform(pbr.metallicRoughnessTexture.extensions), who,
+                       "metallicRoughnessTexture");
+    if (g.emissive_tex >= 0)
+        map[GB_TEX_EMISSIVE] = tex_map_of(c, mt.emissiveTexture.texCoord,
+                                          texture_transform(mt.emissiveTexture.extensions), who,
+                                          "emissiveTexture");
+    if (g.normal_tex >= 0)
+        map[GB_TEX_NORMAL] = tex_map_of(c, mt.normalTexture.texCoord,
+                                        texture_transform(mt.normalTexture.extensions), who,
+                                        "normalTexture");
     g.normal_scale = float(finite(mt.normalTexture.scale, "normalTexture.scale"));
+    g.clearcoat_tex = g.clearcoat_rough_tex = -1;
+    if (const tinygltf::Value *e = ext("KHR_materials_clearcoat")) {
+        g.clearcoat = clamp01(num(*e, "clearcoatFactor", 0.0, who, c));
+        g.clearcoat_roughness = clamp01(num(*e, "clearcoatRoughnessFactor", 0.0, who, c));
+        g.clearcoat_tex = ext_texture(c, *e, "clearcoatTexture", 0, who, &map[GB_TEX_CLEARCOAT]);
+        g.clearcoat_rough_tex = ext_texture(c, *e, "clearcoatRoughnessTexture", 0, who,
+                                            &map[GB_TEX_CLEARCOAT_ROUGH]);
+        static const char *const keys[] = {"clearcoatNormalTexture", nullptr};
+        warn_ext_texture(c, *e, keys, mi, "KHR_materials_clearcoat");
+    }
     c.mats.push(g);
+    for (const gb_tex_map &mp : map)
+        c.maps.push(mp);
 }
 
 const char *const kSupported[] = {
     "KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_materials_transmission",
     "KHR_materials_ior", "KHR_materials_volume", "KHR_lights_punctual", "KHR_mesh_quantization",
-    nullptr};
+    "KHR_materials_clearcoat", "KHR_texture_transform", nullptr};
 
 bool supported(const std::string &e)
 {
@@ -1459,6 +1641,9 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
     s->positions = c.pos.release();
     s->normals = c.nrm.release();
     s->uvs = c.uv.release();
+    s->uvs1 = c.has_uv1 ? c.uv1.release() : nullptr;
+    s->colors = c.has_col ? c.col.release() : nullptr;
+    s->tex_maps = c.maps.release();
     s->indices = c.idx.release();
     s->tri_material = c.tri_mat.release();
     s->materials = c.mats.release();

@@ -33,12 +33,30 @@ void gb_scene_free(gb_scene *scene)
     gb_free(scene->positions);
     gb_free(scene->normals);
     gb_free(scene->uvs);
+    gb_free(scene->uvs1);
+    gb_free(scene->colors);
+    gb_free(scene->tex_maps);
     gb_free(scene->indices);
     gb_free(scene->tri_material);
     gb_free(scene->materials);
     gb_free(scene->lights);
     gb_free(scene->cameras);
     gb_free(scene);
+}
+
+void gb_tex_map_transform(gb_tex_map *map, float offset_u, float offset_v, float rotation, float scale_u,
+                          float scale_v)
+{
+    /* The rows of T·R·S, R the extension's rotation matrix (cos, sin; −sin, cos) in the order
+     * its GLSL writes it (and the glTF sample viewer and three.js apply it). */
+    double c = cos((double)rotation), s = sin((double)rotation);
+    map->transformed = 1u;
+    map->m[0] = (float)(c * scale_u);
+    map->m[1] = (float)(s * scale_v);
+    map->m[2] = offset_u;
+    map->m[3] = (float)(-s * scale_u);
+    map->m[4] = (float)(c * scale_v);
+    map->m[5] = offset_v;
 }
 
 float gb_srgb_to_linear(float c)

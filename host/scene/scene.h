@@ -23,6 +23,27 @@ typedef struct gb_texture {
     uint32_t nearest;        /* 1: nearest-neighbour magnification, else bilinear */
 } gb_texture;
 
+/* The texture references of a material (the *_tex fields of gb_material), in gb_scene.tex_maps. */
+enum { GB_TEX_BASE_COLOR = 0, GB_TEX_METAL_ROUGH, GB_TEX_EMISSIVE, GB_TEX_NORMAL, GB_TEX_CLEARCOAT,
+       GB_TEX_CLEARCOAT_ROUGH, GB_TEX_SLOTS };
+
+/* How one texture reference maps a surface point to texture coordinates: the UV set (texCoord,
+ * or KHR_texture_transform's texCoord override) and, when transformed, KHR_texture_transform's
+ * affine map uv' = T·R·S·uv as a 2×3 matrix in rows: u' = m[0]·u + m[1]·v + m[2],
+ * v' = m[3]·u + m[4]·v + m[5] (see gb_tex_map_transform). */
+typedef struct gb_tex_map {
+    uint32_t texcoord;    /* 0: TEXCOORD_0, 1: TEXCOORD_1 */
+    uint32_t transformed; /* 0: identity (m unused) */
+    float m[6];
+} gb_tex_map;
+
+/* KHR_texture_transform's matrix translation × rotation × scale in the rows of gb_tex_map.m:
+ * u' = sx·cos·u + sy·sin·v + ox, v' = −sx·sin·u + sy·cos·v + oy (the extension's example: offset
+ * (0, 1), rotation π/2, scale ½ maps the unit square onto the image's lower-left quadrant, the
+ * image turned 90° clockwise). */
+void gb_tex_map_transform(gb_tex_map *map, float offset_u, float offset_v, float rotation, float scale_u,
+                          float scale_v);
+
 enum { GB_LIGHT_POINT = 0, GB_LIGHT_SPOT = 1, GB_LIGHT_DIRECTIONAL = 2 };
 
 /* A KHR_lights_punctual light in world space (DESIGN §2: point/spot intensity is radiant
@@ -52,10 +73,15 @@ typedef struct gb_scene {
     float *positions;       /* 3 per vertex */
     float *normals;         /* 3 per vertex, unit length; flat primitives get their face normal */
     float *uvs;             /* 2 per vertex (TEXCOORD_0, 0 when absent) */
+    float *uvs1;            /* 2 per vertex (TEXCOORD_1, 0 when absent), or NULL when no primitive has one */
+    float *colors;          /* 4 per vertex (COLOR_0 as linear RGBA, 1 when absent), or NULL when no
+                             * primitive has one: multiplies baseColor and its alpha */
     uint32_t *indices;      /* 3 per triangle, each < num_vertices */
     uint32_t *tri_material; /* per triangle, < num_materials */
     uint32_t num_materials;
     gb_material *materials; /* a default material is appended for primitives without one */
+    gb_tex_map *tex_maps;   /* GB_TEX_SLOTS per material (slot GB_TEX_* of material m at
+                             * m·GB_TEX_SLOTS + slot), or NULL: every texture through TEXCOORD_0 */
     uint32_t num_textures;
     gb_texture *textures;
     uint32_t num_lights;

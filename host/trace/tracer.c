@@ -5,8 +5,10 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/rng.h"
 #include "core/alloc.h"
 #include "core/log.h"
+#include "trace/shade.h"
 
 static void embree_error(void *user, enum RTCError code, const char *str)
 {
@@ -99,6 +101,79 @@ done:
     return st;
 }
 
+/* The fields of Embree's ray and hit packets of runtime size N (rtcore_ray.h's RTCRayN_* and
+ * RTCHitN_* accessors, which only C++ gets): structures of arrays of N floats or ints each. */
+enum { RAYN_ORG_X = 0, RAYN_DIR_X = 4 };
+enum { HITN_U = 3, HITN_V = 4, HITN_PRIM_ID = 5 };
+
+/* The BLEND decision: a uniform number in [0, 1) from the ray's origin and direction bits and
+ * the triangle, so that it is a pure function of the query (Embree may offer one triangle more
+ * than once: spatial splits put it in several leaves) and the same whatever thread traces it
+ * (DESIGN §2, random numbers). */
+static float blend_u01(const float *rayn, unsigned n, unsigned i, uint32_t tri)
+{
+    uint64_t h = gb_mix64(0x8f1bbcdcca62c1d6ull ^ tri);
+    for (int k = 0; k < 3; k++) {
+        uint32_t o, d;
+        memcpy(&o, &rayn[(RAYN_ORG_X + k) * n + i], 4);
+        memcpy(&d, &rayn[(RAYN_DIR_X + k) * n + i], 4);
+        h = gb_mix64(h ^ (((uint64_t)o << 32) | d));
+    }
+    return (float)(h >> 40) * (1.0f / 16777216.0f);
+}
+
+/* Intersection and occlusion filter of geometry 1 (non-opaque triangles): a candidate hit is
+ * rejected where the surface's coverage says the ray goes through (MASK: a hole; BLEND: with
+ * probability 1 − alpha). */
+static void alpha_filter(const struct RTCFilterFunctionNArguments *args)
+{
+    const gb_tracer *tr = args->geometryUserPtr;
+    const float *rayn = (const float *)args->ray, *hitn = (const float *)args->hit;
+    const unsigned *hitu = (const unsigned *)args->hit;
+    unsigned n = args->N;
+    for (unsigned i = 0; i < n; i++) {
+        if (args->valid[i] != -1)
+            continue;
+        uint32_t tri = tr->geom_tri[1][hitu[HITN_PRIM_ID * n + i]];
+        float cov = gb_surface_coverage(tr->scene, tri, hitn[HITN_U * n + i], hitn[HITN_V * n + i]);
+        if (cov >= 1.0f)
+            continue;
+        if (!(cov > 0.0f) || blend_u01(rayn, n, i, tri) >= cov)
+            args->valid[i] = 0;
+    }
+}
+
+/* Adds the triangles list[0..n) of the scene (all of them when list is NULL) to rs as geometry
+ * id, with the alpha filter when filter is set. */
+static gb_status attach_triangles(gb_tracer *tr, RTCDevice dev, RTCScene rs, unsigned id, const uint32_t *list,
+                                  uint32_t n, int filter)
+{
+    const gb_scene *scene = tr->scene;
+    RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                        scene->num_vertices);
+    unsigned *ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n);
+    if (!vb || !ib) {
+        rtcReleaseGeometry(geom);
+        return gb_errorf(GB_EMBREE, "embree: cannot allocate geometry buffers for %u triangles", n);
+    }
+    memcpy(vb, scene->positions, (size_t)scene->num_vertices * 3 * sizeof(float));
+    if (!list)
+        memcpy(ib, scene->indices, (size_t)n * 3 * sizeof(unsigned));
+    else
+        for (uint32_t t = 0; t < n; t++)
+            memcpy(&ib[3 * (size_t)t], &scene->indices[3 * (size_t)list[t]], 3 * sizeof(unsigned));
+    if (filter) {
+        rtcSetGeometryUserData(geom, tr);
+        rtcSetGeometryIntersectFilterFunction(geom, alpha_filter);
+        rtcSetGeometryOccludedFilterFunction(geom, alpha_filter);
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(rs, geom, id);
+    rtcReleaseGeometry(geom);
+    return GB_OK;
+}
+
 gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out)
 {
     gb_status st = GB_OK;
@@ -151,20 +226,32 @@ gb_status gb_tracer_create(const gb_scene *scene, gb_tracer **out)
     tr->rtc_scene = rs;
     rtcSetSceneFlags(rs, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(rs, RTC_BUILD_QUALITY_HIGH);
-    RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    float *vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                        scene->num_vertices);
-    unsigned *ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt);
-    if (!vb || !ib) {
-        rtcReleaseGeometry(geom);
-        st = gb_errorf(GB_EMBREE, "embree: cannot allocate geometry buffers for %u triangles", nt);
-        goto fail;
+    /* Only non-opaque triangles pay for a filter call: an opaque scene keeps one geometry of
+     * every triangle in order, as before alpha existed. */
+    for (uint32_t t = 0; t < nt; t++)
+        tr->num_alpha_tris += scene->materials[scene->tri_material[t]].alpha_mode != GB_ALPHA_OPAQUE;
+    if (tr->num_alpha_tris == 0) {
+        st = attach_triangles(tr, dev, rs, 0, NULL, nt, 0);
+    } else {
+        uint32_t na = tr->num_alpha_tris, no = nt - na, ko = 0, ka = 0;
+        tr->geom_tri[0] = gb_malloc_array(no ? no : 1, sizeof(uint32_t));
+        tr->geom_tri[1] = gb_malloc_array(na, sizeof(uint32_t));
+        if (!tr->geom_tri[0] || !tr->geom_tri[1]) {
+            st = gb_errorf(GB_NOMEM, "tracer: out of memory for %u triangles", nt);
+            goto fail;
+        }
+        for (uint32_t t = 0; t < nt; t++) {
+            if (scene->materials[scene->tri_material[t]].alpha_mode != GB_ALPHA_OPAQUE)
+                tr->geom_tri[1][ka++] = t;
+            else
+                tr->geom_tri[0][ko++] = t;
+        }
+        st = no ? attach_triangles(tr, dev, rs, 0, tr->geom_tri[0], no, 0) : GB_OK;
+        if (!st)
+            st = attach_triangles(tr, dev, rs, 1, tr->geom_tri[1], na, 1);
     }
-    memcpy(vb, scene->positions, (size_t)scene->num_vertices * 3 * sizeof(float));
-    memcpy(ib, scene->indices, (size_t)nt * 3 * sizeof(unsigned));
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(rs, geom);
-    rtcReleaseGeometry(geom);
+    if (st)
+        goto fail;
     rtcCommitScene(rs);
     if (rtcGetDeviceError(dev) != RTC_ERROR_NONE) {
         st = gb_errorf(GB_EMBREE, "embree: BVH build failed for %s", scene->path ? scene->path : "scene");
@@ -190,6 +277,8 @@ void gb_tracer_destroy(gb_tracer *tr)
     gb_free(tr->emitters);
     gb_free(tr->emitter_cdf);
     gb_free(tr->tri_pick_pdf);
+    gb_free(tr->geom_tri[0]);
+    gb_free(tr->geom_tri[1]);
     gb_free(tr);
 }
 
@@ -223,7 +312,7 @@ gb_ray_hit gb_tracer_intersect(const gb_tracer *tr, gb_vec3 org, gb_vec3 dir, fl
         h.t = rh.ray.tfar;
         h.b1 = rh.hit.u;
         h.b2 = rh.hit.v;
-        h.tri = rh.hit.primID;
+        h.tri = tr->geom_tri[0] ? tr->geom_tri[rh.hit.geomID][rh.hit.primID] : rh.hit.primID;
     }
     return h;
 }
@@ -282,7 +371,7 @@ void gb_tracer_intersect16(const gb_tracer *tr, const int *valid, const gb_vec3 
             hits[i].t = rh.ray.tfar[i];
             hits[i].b1 = rh.hit.u[i];
             hits[i].b2 = rh.hit.v[i];
-            hits[i].tri = rh.hit.primID[i];
+            hits[i].tri = tr->geom_tri[0] ? tr->geom_tri[rh.hit.geomID[i]][rh.hit.primID[i]] : rh.hit.primID[i];
         }
     }
 }

@@ -34,6 +34,12 @@ typedef struct gb_tracer {
     float offset_scale;     /* gb_offset_ray_origin's length scale: 1, or for a scene smaller
                              * than a metre the power of two at or above its radius */
     float scene_center[3];
+    /* Triangles whose material is not OPAQUE (alphaMode MASK or BLEND) are Embree geometry 1,
+     * with filter functions that let rays through their holes (gb_surface_coverage); the rest
+     * are geometry 0, without any. geom_tri[g][primID] is the scene's triangle index, and
+     * geom_tri[0] is NULL when geometry 1 is empty (the primID is then the triangle index). */
+    uint32_t num_alpha_tris;
+    uint32_t *geom_tri[2];
 } gb_tracer;
 
 /* Builds the BVH (Embree errors are logged and return GB_EMBREE) and the emitter distribution
@@ -49,7 +55,10 @@ typedef struct gb_ray_hit {
     uint32_t tri;
 } gb_ray_hit;
 
-/* Traces a ray from org along unit dir over (0, tmax). */
+/* Traces a ray from org along unit dir over (0, tmax). Every query (this, the occlusion test
+ * and the packets) passes through MASK holes and through BLEND surfaces with probability
+ * 1 − alpha, decided by a hash of the ray (its origin's and direction's bits) and the
+ * triangle: the same ray always gets the same answer, whatever the thread or the query. */
 gb_ray_hit gb_tracer_intersect(const gb_tracer *tr, gb_vec3 org, gb_vec3 dir, float tmax);
 
 /* 1 when something blocks the open segment (0, tmax) from org along unit dir. */

@@ -26,7 +26,16 @@
  *              (1 − F)·baseColor; GB_MAT_VOLUME refracts (η = ior entering from wo.z > 0,
  *              1/ior from inside), else thin-walled (wi = −wo, single-interface F).
  * D is GGX with α = roughness², G2 the height-correlated Smith term; α < GB_ALPHA_DELTA makes
- * the GGX layer a mirror with F at v·h = cos θo. Transmission is not scaled by 1/η²: that factor
+ * the GGX layer a mirror with F at v·h = cos θo.
+ *
+ * KHR_materials_clearcoat (gb_bsdf_add_coat) layers a GGX coat of IOR 1.5 over all of it, as
+ * the extension specifies:
+ *   coated   = (1 − c·F_c(μo))·material + c·F_c(μo)·D_c·G2_c/(4|cos o||cos i|),
+ *   F_c(μo)  = Schlick with F0 0.04 at μo = |cos θo| (the extension's N·V, not V·H),
+ * c = clearcoat, α_c = clearcoatRoughness² (a mirror below GB_ALPHA_DELTA); emission is
+ * attenuated by the same 1 − c·F_c(μo) (host/trace/shade.c). The coat shares the shading
+ * normal. Its albedo at μo is c·F_c(μo)·E_ss(α_c, μo) ≤ c·F_c(μo), so energy stays ≤ 1; the
+ * mix weights depend on wo only, so a coated BSDF is not reciprocal (nor is the extension's). Transmission is not scaled by 1/η²: that factor
  * only matters for radiance that starts or ends inside a solid (it cancels on enter + exit),
  * and without it every weight stays ≤ 1. */
 
@@ -40,6 +49,9 @@ typedef struct gb_bsdf {
     float transmission;
     float ior;
     gb_u32 flags;       /* GB_MAT_* */
+    float clearcoat;    /* KHR_materials_clearcoat: 0 = no coat */
+    float clearcoat_alpha; /* the coat's GGX α = clearcoatRoughness² */
+    float pad0, pad1;
 } gb_bsdf;
 
 #define GB_ALPHA_DELTA 1e-3f
@@ -86,6 +98,8 @@ typedef struct gb_bsdf_wo {
     float tr;        /* roughness row of the albedo table and its weight */
     int row;
     int ok;          /* |wo.z| ≥ GB_COS_EPS */
+    float coat_w;    /* the coat's weight c·F_c(μo) (gb_bsdf_coat_weight), 0 without a coat */
+    float g2c_o;     /* 1 + Λ_c(wo) of the rough coat's G2 */
 } gb_bsdf_wo;
 GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo);
 GB_FN gb_vec3 gb_bsdf_eval_wo(const gb_bsdf *b, const gb_bsdf_wo *c, gb_vec3 wi);
@@ -111,6 +125,11 @@ GB_FN int gb_bsdf_is_delta(const gb_bsdf *b);
  * [0, 1], ior to [1, 1000]. */
 GB_FN gb_bsdf gb_bsdf_make(gb_vec3 base_color, float metallic, float roughness, gb_vec3 specular_color,
                            float specular, float transmission, float ior, gb_u32 flags);
+
+/* Adds a KHR_materials_clearcoat layer to b (see the model above): clearcoat factor and
+ * perceptual coat roughness (α_c = roughness²), both clamped to [0, 1] (NaN to 0). A factor of
+ * 0 leaves b as it is. */
+GB_FN void gb_bsdf_add_coat(gb_bsdf *b, float clearcoat, float roughness);
 
 /* A cheap estimate of the directional albedo for |cos θo| = cos_o (Schlick at cos_o for the
  * specular layer, Fresnel-weighted diffuse and glass), for guiding and denoising features. */
@@ -154,6 +173,7 @@ GB_FN gb_bsdf gb_bsdf_make(gb_vec3 base_color, float metallic, float roughness, 
     /* KHR_materials_ior allows ior ≥ 1; below (or NaN) is treated as 1 (no interface). */
     b.ior = gb_clampf(ior, 1.0f, 1e3f);
     b.flags = flags & ~GB_BSDF_LAMBERT;
+    b.clearcoat = b.clearcoat_alpha = b.pad0 = b.pad1 = 0.0f;
     /* Pure Lambert (specularFactor 0, no metal, no glass) takes the fast paths below: most of
      * a diffuse scene's shading, and the same values as the general code. */
     if (b.metallic <= 0.0f && b.transmission <= 0.0f && b.specular <= 0.0f)
@@ -343,12 +363,54 @@ GB_FN int gb_bsdf_has_diffuse(const gb_bsdf *b)
 }
 GB_FN int gb_bsdf_spec_is_delta(const gb_bsdf *b) { return b->alpha < GB_ALPHA_DELTA; }
 
+/* 1 when the material under the coat has a lobe at all. */
+GB_FN int gb_bsdf_base_scatters(const gb_bsdf *b)
+{
+    return gb_bsdf_has_spec(b) || gb_bsdf_w_glass(b) > 0.0f || gb_bsdf_has_diffuse(b);
+}
+
+GB_FN int gb_bsdf_has_coat(const gb_bsdf *b) { return b->clearcoat > 0.0f; }
+GB_FN int gb_bsdf_coat_is_delta(const gb_bsdf *b) { return b->clearcoat_alpha < GB_ALPHA_DELTA; }
+
 GB_FN int gb_bsdf_is_delta(const gb_bsdf *b)
 {
     int has_spec = gb_bsdf_has_spec(b), has_glass = gb_bsdf_w_glass(b) > 0.0f;
+    if (gb_bsdf_has_coat(b)) {
+        /* A mirror coat over nothing, over a mirror or over smooth glass. */
+        if (!gb_bsdf_coat_is_delta(b))
+            return 0;
+        if (!gb_bsdf_base_scatters(b))
+            return 1;
+    }
     if (!has_spec && !has_glass)
         return 0; /* no lobe at all: a black, ordinary surface */
     return !gb_bsdf_has_diffuse(b) && (!has_spec || gb_bsdf_spec_is_delta(b));
+}
+
+GB_FN void gb_bsdf_add_coat(gb_bsdf *b, float clearcoat, float roughness)
+{
+    float c = gb_clampf(clearcoat, 0.0f, 1.0f), r = gb_clampf(roughness, 0.0f, 1.0f);
+    if (!(c > 0.0f))
+        return;
+    b->clearcoat = c;
+    b->clearcoat_alpha = r * r;
+    b->flags &= ~GB_BSDF_LAMBERT;
+}
+
+/* F0 of the coat: ((1.5 − 1)/(1.5 + 1))², the extension's fixed IOR. */
+#define GB_COAT_F0 0.04f
+
+/* The coat's share c·F_c(μo) of the mix at |cos θo| = cos_o. */
+GB_FN float gb_bsdf_coat_weight(const gb_bsdf *b, float cos_o)
+{
+    return b->clearcoat * gb_fresnel_schlick(GB_COAT_F0, 1.0f, gb_clampf(gb_fabsf(cos_o), 0.0f, 1.0f));
+}
+
+/* D_c·G2_c/(4 cos θo cos θi) of a rough coat, wo and wi in the upper hemisphere, h = their
+ * half vector. */
+GB_FN float gb_bsdf_coat_dg(const gb_bsdf *b, gb_vec3 h, gb_vec3 wo, gb_vec3 wi)
+{
+    return gb_ggx_d(h, b->clearcoat_alpha) * gb_ggx_g2(wo, wi, b->clearcoat_alpha) / (4.0f * wo.z * wi.z);
 }
 
 /* Probabilities of the three sampling lobes for |wo.z| = cos_o, proportional to an albedo
@@ -375,6 +437,54 @@ GB_FN void gb_bsdf_lobe_probs(const gb_bsdf *b, float cos_o, float *p)
     p[0] = e_spec / sum;
     p[1] = e_diff / sum;
     p[2] = e_glass / sum;
+}
+
+/* gb_bsdf_albedo_hint() of the material under the coat. */
+GB_FN gb_vec3 gb_bsdf_albedo_hint_base(const gb_bsdf *b, float cos_o)
+{
+    float c = gb_clampf(gb_fabsf(cos_o), 0.0f, 1.0f);
+    gb_vec3 a = gb_bsdf_spec_color(b, c);
+    if (gb_bsdf_has_diffuse(b))
+        a = gb_vec3_madd(a, b->base_color, gb_bsdf_w_opaque(b) * gb_bsdf_diffuse_g(b, c));
+    if (gb_bsdf_w_glass(b) > 0.0f) {
+        float fr = gb_fresnel_dielectric(c, b->ior);
+        a = gb_vec3_add(a, gb_vec3_scale(gb_vec3_madd(gb_v3s(fr), b->base_color, 1.0f - fr), gb_bsdf_w_glass(b)));
+    }
+    return a;
+}
+
+/* Probability that gb_bsdf_sample() draws from the coat at |cos θo| = cos_o (the rest goes to
+ * the lobes under it, chosen by gb_bsdf_lobe_probs): the coat's weight c·F_c against the
+ * albedo estimate of what it covers, (1 − c·F_c)·albedo hint (floored, so that a present base
+ * stays reachable); 1 when nothing is under the coat. */
+GB_FN float gb_bsdf_coat_prob(const gb_bsdf *b, float cos_o)
+{
+    float cw = gb_bsdf_coat_weight(b, cos_o), eb;
+    if (!gb_bsdf_base_scatters(b))
+        return 1.0f;
+    eb = (1.0f - cw) * gb_fmaxf(gb_bsdf_mean3(gb_bsdf_albedo_hint_base(b, cos_o)), GB_LOBE_MIN_ESTIMATE);
+    return cw / (cw + eb);
+}
+
+/* The coated f from the base's f_base for wo, wi in the upper hemisphere: (1 − cw)·f_base plus
+ * cw times the rough coat's lobe (a mirror coat adds nothing here: it is a delta). */
+GB_FN gb_vec3 gb_bsdf_coat_mix(const gb_bsdf *b, float cw, gb_vec3 f_base, gb_vec3 h, gb_vec3 wo, gb_vec3 wi)
+{
+    gb_vec3 f = gb_vec3_scale(f_base, 1.0f - cw);
+    if (!gb_bsdf_coat_is_delta(b))
+        f = gb_vec3_add(f, gb_v3s(cw * gb_bsdf_coat_dg(b, h, wo, wi)));
+    return f;
+}
+
+/* The coated pdf from the base's non-delta pdf_base (its lobe choice included), upper
+ * hemisphere: the coat is chosen with gb_bsdf_coat_prob. */
+GB_FN float gb_bsdf_coat_pdf(const gb_bsdf *b, float pdf_base, gb_vec3 wo, gb_vec3 wi)
+{
+    float pc = gb_bsdf_coat_prob(b, wo.z);
+    float pdf = (1.0f - pc) * pdf_base;
+    if (!gb_bsdf_coat_is_delta(b))
+        pdf += pc * gb_ggx_vndf_reflect_pdf(wo, wi, b->clearcoat_alpha);
+    return pdf;
 }
 
 /* f of the non-delta lobes for wo, wi both in the upper hemisphere (z ≥ GB_COS_EPS).
@@ -434,6 +544,9 @@ GB_FN gb_vec3 gb_bsdf_eval(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)
     /* Two-sided: mirror the frame so that wo is on the +z side. */
     wo.z *= side;
     wi.z *= side;
+    if (gb_bsdf_has_coat(b))
+        return gb_bsdf_coat_mix(b, gb_bsdf_coat_weight(b, wo.z), gb_bsdf_eval_upper(b, wo, wi),
+                                gb_vec3_normalize(gb_vec3_add(wo, wi)), wo, wi);
     return gb_bsdf_eval_upper(b, wo, wi);
 }
 
@@ -447,10 +560,15 @@ GB_FN gb_bsdf_wo gb_bsdf_wo_make(const gb_bsdf *b, gb_vec3 wo)
     c.wo = wo;
     c.f0 = gb_bsdf_dielectric_f0(b);
     c.f0max = gb_vec3_max_comp(c.f0);
-    c.kd_o = c.gmean = c.g2_o = c.tr = 0.0f;
+    c.kd_o = c.gmean = c.g2_o = c.tr = c.coat_w = c.g2c_o = 0.0f;
     c.row = 0;
     if (b->flags & GB_BSDF_LAMBERT)
         return c;
+    if (gb_bsdf_has_coat(b)) {
+        c.coat_w = gb_bsdf_coat_weight(b, wo.z);
+        if (!gb_bsdf_coat_is_delta(b))
+            c.g2c_o = 1.0f + gb_ggx_lambda(wo, b->clearcoat_alpha);
+    }
     gb_ggx_albedo_row(gb_sqrtf(b->alpha), &c.row, &c.tr);
     if (gb_bsdf_has_diffuse(b)) {
         c.gmean = gb_bsdf_diffuse_gmean(b);
@@ -501,6 +619,15 @@ GB_FN gb_vec3 gb_bsdf_eval_wo_lobes(const gb_bsdf *b, const gb_bsdf_wo *c, gb_ve
                                  gb_vec3_scale(fd, gb_bsdf_w_opaque(b) * b->specular));
         f = gb_vec3_madd(f, sc, dg);
     }
+    if (gb_bsdf_has_coat(b)) {
+        /* gb_bsdf_coat_mix() with the wo factors of c. */
+        f = gb_vec3_scale(f, 1.0f - c->coat_w);
+        if (!gb_bsdf_coat_is_delta(b)) {
+            float ac = b->clearcoat_alpha;
+            float dg = gb_ggx_d(h, ac) * (1.0f / (c->g2c_o + gb_ggx_lambda(wi, ac))) / (4.0f * wo.z * wi.z);
+            f = gb_vec3_add(f, gb_v3s(c->coat_w * dg));
+        }
+    }
     return f;
 }
 
@@ -520,10 +647,13 @@ GB_FN float gb_bsdf_pdf(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)
     wo.z *= side;
     wi.z *= side;
     gb_bsdf_lobe_probs(b, wo.z, p);
+    if (gb_bsdf_has_coat(b))
+        return gb_bsdf_coat_pdf(b, gb_bsdf_pdf_upper(b, p, wo, wi), wo, wi);
     return gb_bsdf_pdf_upper(b, p, wo, wi);
 }
 
-GB_FN int gb_bsdf_sample(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float u2, gb_bsdf_sampled *s)
+/* gb_bsdf_sample() of the material under the coat (all of it without a coat). */
+GB_FN int gb_bsdf_sample_base(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float u2, gb_bsdf_sampled *s)
 {
     float p[3];
     float side = wo.z < 0.0f ? -1.0f : 1.0f;
@@ -611,15 +741,62 @@ GB_FN int gb_bsdf_sample(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float
     return gb_vec3_is_finite(s->weight) && gb_isfinite(pdf);
 }
 
+GB_FN int gb_bsdf_sample(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float u2, gb_bsdf_sampled *s)
+{
+    float side = wo.z < 0.0f ? -1.0f : 1.0f, cw, pc, pdf, p[3];
+    gb_vec3 wo_l, wi_l, h, f;
+    if (!gb_bsdf_has_coat(b))
+        return gb_bsdf_sample_base(b, wo, u0, u1, u2, s);
+    if (!(gb_fabsf(wo.z) >= GB_COS_EPS) || !gb_vec3_is_finite(wo))
+        return 0;
+    wo_l = gb_v3(wo.x, wo.y, wo.z * side);
+    cw = gb_bsdf_coat_weight(b, wo_l.z);
+    pc = gb_bsdf_coat_prob(b, wo_l.z);
+    u0 = gb_clampf(u0, 0.0f, 0.99999994f);
+    if (u0 < pc) {
+        if (gb_bsdf_coat_is_delta(b)) {
+            /* Mirror coat: f = c·F_c(μo) δ / cos, so the weight is c·F_c / (choice probability). */
+            s->wi = gb_v3(-wo.x, -wo.y, wo.z);
+            s->pdf = pc;
+            s->weight = gb_v3s(cw / pc);
+            s->flags = GB_SAMPLE_DELTA;
+            return gb_vec3_is_finite(s->weight);
+        }
+        wi_l = gb_reflect(wo_l, gb_ggx_sample_vndf(wo_l, b->clearcoat_alpha, u1, u2));
+    } else {
+        /* The lobes under the coat, with u0 remapped to [0, 1) for their own choice. */
+        if (!gb_bsdf_sample_base(b, wo, (u0 - pc) / (1.0f - pc), u1, u2, s))
+            return 0;
+        if (s->flags & GB_SAMPLE_DELTA) {
+            s->pdf *= 1.0f - pc;
+            s->weight = gb_vec3_scale(s->weight, (1.0f - cw) / (1.0f - pc));
+            return s->pdf > 0.0f && gb_vec3_is_finite(s->weight);
+        }
+        wi_l = gb_v3(s->wi.x, s->wi.y, s->wi.z * side);
+    }
+    /* A non-delta sample: one-sample MIS over the coat and every non-delta lobe under it, as
+     * gb_bsdf_eval()/gb_bsdf_pdf() compute them. */
+    if (!(wi_l.z >= GB_COS_EPS))
+        return 0;
+    gb_bsdf_lobe_probs(b, wo_l.z, p);
+    pdf = gb_bsdf_coat_pdf(b, gb_bsdf_pdf_upper(b, p, wo_l, wi_l), wo_l, wi_l);
+    if (!(pdf > 0.0f))
+        return 0;
+    h = gb_vec3_normalize(gb_vec3_add(wo_l, wi_l));
+    f = gb_bsdf_coat_mix(b, cw, gb_bsdf_eval_upper(b, wo_l, wi_l), h, wo_l, wi_l);
+    s->wi = gb_v3(wi_l.x, wi_l.y, wi_l.z * side);
+    s->pdf = pdf;
+    s->weight = gb_vec3_scale(f, wi_l.z / pdf);
+    s->flags = 0u;
+    return gb_vec3_is_finite(s->weight) && gb_isfinite(pdf);
+}
+
 GB_FN gb_vec3 gb_bsdf_albedo_hint(const gb_bsdf *b, float cos_o)
 {
-    float c = gb_clampf(gb_fabsf(cos_o), 0.0f, 1.0f);
-    gb_vec3 a = gb_bsdf_spec_color(b, c);
-    if (gb_bsdf_has_diffuse(b))
-        a = gb_vec3_madd(a, b->base_color, gb_bsdf_w_opaque(b) * gb_bsdf_diffuse_g(b, c));
-    if (gb_bsdf_w_glass(b) > 0.0f) {
-        float fr = gb_fresnel_dielectric(c, b->ior);
-        a = gb_vec3_add(a, gb_vec3_scale(gb_vec3_madd(gb_v3s(fr), b->base_color, 1.0f - fr), gb_bsdf_w_glass(b)));
+    gb_vec3 a = gb_bsdf_albedo_hint_base(b, cos_o);
+    if (gb_bsdf_has_coat(b)) {
+        float cw = gb_bsdf_coat_weight(b, cos_o);
+        a = gb_vec3_add(gb_vec3_scale(a, 1.0f - cw), gb_v3s(cw));
     }
     return a;
 }

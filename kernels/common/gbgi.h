@@ -79,7 +79,8 @@ GB_FN int gb_bsdf_is_lambert(const gb_bsdf *b) { return (b->flags & GB_BSDF_LAMB
  * GB_SPLIT_GLOSSY_SHARE, and no glass: its pixels gather the split way. */
 GB_FN int gb_bsdf_mostly_diffuse(const gb_bsdf *b)
 {
-    if (gb_bsdf_is_lambert(b) || !gb_bsdf_has_diffuse(b))
+    /* A clearcoat is a glossy lobe over everything, not split off the diffuse part. */
+    if (gb_bsdf_is_lambert(b) || !gb_bsdf_has_diffuse(b) || gb_bsdf_has_coat(b))
         return 0;
     float probs[3];
     gb_bsdf_lobe_probs(b, 0.5f, probs);
@@ -138,9 +139,11 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
         return 1u;
     float probs[3];
     gb_bsdf_lobe_probs(b, 0.5f, probs);
-    if (probs[0] < GB_BINS_GLOSSY_SHARE)
+    /* A coat (voxelised only with --glossy-voxels) is a lobe as narrow as its α_c. */
+    float alpha = gb_bsdf_has_coat(b) ? gb_fminf(b->alpha, b->clearcoat_alpha) : b->alpha;
+    if (probs[0] < GB_BINS_GLOSSY_SHARE && !gb_bsdf_has_coat(b))
         return 1u;
-    float k = 0.6f / gb_fmaxf(b->alpha, 1e-3f);
+    float k = 0.6f / gb_fmaxf(alpha, 1e-3f);
     return (gb_u32)gb_clampf(gb_floorf(k + 0.999f), 1.0f, 8.0f);
 }
 
@@ -151,7 +154,7 @@ GB_FN gb_u32 gb_bins_k(const gb_bsdf *b)
  * it (session 10: 1.45M records and 92k voxels for 1M samples of a 128² view). */
 GB_FN int gb_bsdf_scatters(const gb_bsdf *b)
 {
-    return gb_bsdf_has_spec(b) || gb_bsdf_w_glass(b) > 0.0f || gb_bsdf_has_diffuse(b);
+    return gb_bsdf_base_scatters(b) || gb_bsdf_has_coat(b);
 }
 
 /* 1 when a vertex with this BSDF is near-specular: it continues the camera chain with plain
@@ -170,6 +173,8 @@ GB_FN int gb_bsdf_is_near_specular(const gb_bsdf *b, float alpha_min, int glossy
     if (gb_bsdf_is_lambert(b))
         return 0;
     if (b->alpha < gb_fmaxf(alpha_min, GB_ALPHA_DELTA) || b->transmission > 0.0f)
+        return 1;
+    if (gb_bsdf_has_coat(b) && b->clearcoat_alpha < gb_fmaxf(alpha_min, GB_ALPHA_DELTA))
         return 1;
     return !glossy_voxels && !gb_bsdf_mostly_diffuse(b);
 }

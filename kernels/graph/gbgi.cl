@@ -35,12 +35,14 @@ GB_FN gb_vec3 ld4(const __global float4 *a, uint i)
 }
 
 /* A voxel's representative BSDF (DESIGN §5): its material with the mean albedo of its records
- * (textures included) as base colour. */
+ * (textures included) as base colour, and its clearcoat factors. */
 GB_FN gb_bsdf material_bsdf(const __global gb_material *m, gb_vec3 albedo)
 {
-    return gb_bsdf_make(albedo, m->metallic, m->roughness,
-                        gb_v3(m->specular_color[0], m->specular_color[1], m->specular_color[2]), m->specular,
-                        m->transmission, m->ior, m->flags);
+    gb_bsdf b = gb_bsdf_make(albedo, m->metallic, m->roughness,
+                             gb_v3(m->specular_color[0], m->specular_color[1], m->specular_color[2]), m->specular,
+                             m->transmission, m->ior, m->flags);
+    gb_bsdf_add_coat(&b, m->clearcoat, m->clearcoat_roughness);
+    return b;
 }
 
 /* f(wo, ·) of the scene's BSDF for one wo and many wi (gb_bsdf_wo_make, then eval_f per wi),

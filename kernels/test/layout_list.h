@@ -26,9 +26,11 @@
     F(gb_material, roughness) F(gb_material, specular_color) F(gb_material, specular)            \
     F(gb_material, transmission) F(gb_material, ior) F(gb_material, flags)                       \
     F(gb_material, base_color_tex) F(gb_material, metal_rough_tex) F(gb_material, normal_tex)    \
-    F(gb_material, normal_scale)                                                                 \
+    F(gb_material, normal_scale) F(gb_material, base_alpha) F(gb_material, alpha_cutoff)         \
+    F(gb_material, alpha_mode) F(gb_material, clearcoat) F(gb_material, clearcoat_roughness)     \
+    F(gb_material, clearcoat_tex) F(gb_material, clearcoat_rough_tex)                            \
     S(gb_bsdf) F(gb_bsdf, base_color) F(gb_bsdf, metallic) F(gb_bsdf, specular_color)            \
     F(gb_bsdf, specular) F(gb_bsdf, alpha) F(gb_bsdf, transmission) F(gb_bsdf, ior)              \
-    F(gb_bsdf, flags)
+    F(gb_bsdf, flags) F(gb_bsdf, clearcoat) F(gb_bsdf, clearcoat_alpha)
 
 #endif

@@ -30,6 +30,9 @@ void gb_sb_free(gb_scene *s)
     free(s->positions);
     free(s->normals);
     free(s->uvs);
+    free(s->uvs1);
+    free(s->colors);
+    free(s->tex_maps);
     free(s->indices);
     free(s->tri_material);
     free(s->materials);
@@ -56,6 +59,9 @@ gb_material gb_sb_lambert(float r, float g, float b, float le_r, float le_g, flo
     m.flags = double_sided ? GB_MAT_DOUBLE_SIDED : 0u;
     m.base_color_tex = m.metal_rough_tex = m.emissive_tex = m.normal_tex = -1;
     m.normal_scale = 1.0f;
+    m.base_alpha = 1.0f;
+    m.alpha_cutoff = 0.5f;
+    m.clearcoat_tex = m.clearcoat_rough_tex = -1;
     return m;
 }
 

@@ -2,8 +2,9 @@
 /* Tests of kernels/common/bsdf.h (the glTF metallic-roughness BSDF of DESIGN §2): the value
  * against the glTF reference formulas, white furnace and energy ≤ 1 for every lobe over
  * roughness × angle, smooth glass (R + T = 1, normal-incidence reflectance, TIR, Snell), chi² of
- * gb_bsdf_sample() against gb_bsdf_pdf(), reciprocity, sample/eval/pdf consistency, and
- * degenerate inputs. */
+ * gb_bsdf_sample() against gb_bsdf_pdf(), reciprocity, sample/eval/pdf consistency,
+ * degenerate inputs, and the KHR_materials_clearcoat layer (its value against the extension's
+ * formula, furnace, chi², consistency, delta classification). */
 #define GB_CHI2_ONLY
 #include "test_sampling.c" /* the chi² machinery (gb_chi2_run) */
 #undef GB_CHI2_ONLY
@@ -644,6 +645,192 @@ static void test_bsdf_degenerate_inputs(void **state)
 }
 
 /* ---------------------------------------------------------------------------------------------
+ * KHR_materials_clearcoat (gb_bsdf_add_coat). */
+
+static gb_bsdf coated(gb_bsdf b, float clearcoat, float roughness)
+{
+    gb_bsdf_add_coat(&b, clearcoat, roughness);
+    return b;
+}
+
+/* The coat's lobe in the extension's own form, independent of bsdf.h: D and V = G2/(4 |n·l|
+ * |n·v|) of GGX with α_c = roughness² (as in gltf_reference), F_c = 0.04 + 0.96 (1 − n·v)^5. */
+static double coat_reference(double c, double rough_c, double base_f, gb_vec3 v, gb_vec3 l)
+{
+    double a = rough_c * rough_c, a2 = a * a;
+    double hx = v.x + l.x, hy = v.y + l.y, hz = v.z + l.z, hl = sqrt(hx * hx + hy * hy + hz * hz);
+    double nh = hz / hl, nv = v.z, nl = l.z;
+    double d = a2 / (M_PI * pow(nh * nh * (a2 - 1.0) + 1.0, 2.0));
+    double vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
+    double fc = 0.04 + 0.96 * pow(1.0 - nv, 5.0);
+    return (1.0 - c * fc) * base_f + c * fc * vis * d;
+}
+
+/* The coated value is the extension's mix of the base and the coat (coat_reference) over random
+ * bases, coats and directions, 1e-4 relative as test_bsdf_matches_gltf_reference; the mirrored
+ * pair gives the same value (two-sided), and a coat of factor 0 changes nothing, bit for bit. */
+static void test_bsdf_coat_matches_extension(void **state)
+{
+    (void)state;
+    gb_rng rng = gb_rng_init(41, 0, 0);
+    double worst = 0.0;
+    for (int i = 0; i < 20000; ++i) {
+        float base = gb_rng_float(&rng), metallic = gb_rng_float(&rng), rough = 0.05f + 0.95f * gb_rng_float(&rng);
+        float spec = gb_rng_float(&rng), c = gb_rng_float(&rng), rc = 0.05f + 0.95f * gb_rng_float(&rng);
+        gb_vec3 v = gb_sample_uniform_hemisphere(gb_rng_float(&rng), gb_rng_float(&rng));
+        gb_vec3 l = gb_sample_uniform_hemisphere(gb_rng_float(&rng), gb_rng_float(&rng));
+        if (v.z < 1e-3f || l.z < 1e-3f)
+            continue;
+        gb_bsdf b = gb_bsdf_make(gb_v3s(base), metallic, rough, gb_v3s(1.0f), spec, 0.0f, 1.5f, 0u);
+        gb_bsdf bc = coated(b, c, rc);
+        double ref = coat_reference(c, rc, gb_bsdf_eval(&b, v, l).x, v, l);
+        double got = gb_bsdf_eval(&bc, v, l).x;
+        worst = fmax(worst, rel_err(got, ref));
+        assert_true(rel_err(got, ref) < 1e-4);
+        gb_vec3 v2 = gb_v3(v.x, v.y, -v.z), l2 = gb_v3(l.x, l.y, -l.z);
+        assert_true(gb_bsdf_eval(&bc, v2, l2).x == (float)got);
+        gb_bsdf b0 = coated(b, 0.0f, rc);
+        assert_memory_equal(&b0, &b, sizeof b);
+    }
+    printf("coated eval vs the extension's formula: worst relative error %.2e\n", worst);
+}
+
+/* Directional albedo of coated BSDFs (sampled, delta coat included): over a white Lambert base
+ * a mirror coat gives exactly 1 at every angle (c·F_c reflected, (1 − c·F_c) of 1 under it),
+ * a rough coat 1 − c·F_c(μo)·(1 − E_ss(α_c, μo)) with E_ss from the independent quadrature
+ * of test_bsdf_albedo_table (the coat loses GGX's multiple scattering, as the extension's
+ * single lobe does), within 4 standard errors + 2e-3 (the table's interpolation under the
+ * sampling weights); over a white rough metal, a glass and a black base, at most 1. */
+static void test_bsdf_coat_furnace(void **state)
+{
+    (void)state;
+    static const float angles[5] = {0.0f, 30.0f, 60.0f, 80.0f, 88.0f};
+    gb_bsdf white = make(1, 1, 1, 0.0f, 1.0f, 0.0f, 0.0f, 1.5f, 0u);
+    for (int a = 0; a < 5; ++a) {
+        gb_vec3 wo = dir_deg(angles[a], 10.0f);
+        double m, se;
+        gb_bsdf mirror = coated(white, 1.0f, 0.0f);
+        albedo_sampled(&mirror, wo, FURNACE_SAMPLES, 60u + (gb_u64)a, &m, &se);
+        printf("mirror coat over white, theta %.0f: albedo %.5f (se %.5f)\n", angles[a], m, se);
+        assert_true(fabs(m - 1.0) < 4.0 * se + 1e-5);
+        for (int r = 0; r < 2; ++r) {
+            float rc = r ? 0.8f : 0.5f, c = r ? 0.6f : 1.0f;
+            double ess, ew5, mu = wo.z, fc = 0.04 + 0.96 * pow(1.0 - mu, 5.0);
+            quad_albedo(mu > 1e-3 ? mu : 1e-3, (double)rc * rc, &ess, &ew5);
+            double expect = 1.0 - c * fc * (1.0 - ess);
+            gb_bsdf rough = coated(white, c, rc);
+            albedo_sampled(&rough, wo, FURNACE_SAMPLES, 70u + (gb_u64)(2 * a + r), &m, &se);
+            printf("coat %.1f rough %.1f over white, theta %.0f: albedo %.5f (se %.5f), expected %.5f\n", c, rc,
+                   angles[a], m, se, expect);
+            assert_true(fabs(m - expect) < 4.0 * se + 2e-3);
+        }
+        gb_bsdf others[3] = {coated(make(1, 1, 1, 1.0f, 0.3f, 1.0f, 0.0f, 1.5f, 0u), 1.0f, 0.3f),
+                             coated(make(1, 1, 1, 0.0f, 0.0f, 1.0f, 1.0f, 1.5f, GB_MAT_VOLUME), 1.0f, 0.2f),
+                             coated(make(0, 0, 0, 0.0f, 0.5f, 0.0f, 0.0f, 1.5f, 0u), 1.0f, 0.4f)};
+        for (int k = 0; k < 3; ++k) {
+            albedo_sampled(&others[k], wo, FURNACE_SAMPLES, 90u + (gb_u64)(3 * a + k), &m, &se);
+            assert_true(m <= 1.0 + 4.0 * se);
+        }
+    }
+}
+
+/* chi² of coated BSDFs, gb_bsdf_sample() against gb_bsdf_pdf() (delta samples left out, as in
+ * test_bsdf_chi2): the coat's lobe choice and the base's mixture must give the pdf that
+ * gb_bsdf_pdf() claims. A family of its own, Šidák-corrected for its NUM_COAT_CHI2 tests (the
+ * thresholds of test_bsdf_chi2 are not touched); coat roughness ≥ 0.2 as there. */
+#define NUM_COAT_CHI2 6
+static void chi2_coat(const char *name, gb_bsdf b, float theta_o, int defensive, gb_u64 seed)
+{
+    bsdf_ctx c;
+    char full[128];
+    c.b = b;
+    c.wo = dir_deg(theta_o, 30.0f);
+    c.defensive = defensive;
+    snprintf(full, sizeof full, "%s theta_o %.0f", name, theta_o);
+    assert_true(gb_chi2_run(full, bsdf_chi2_sample, bsdf_chi2_pdf, &c, CHI2_SAMPLES, 8, seed, NUM_COAT_CHI2));
+}
+
+static void test_bsdf_coat_chi2(void **state)
+{
+    (void)state;
+    gb_bsdf lambert = make(0.8f, 0.6f, 0.4f, 0.0f, 1.0f, 0.0f, 0.0f, 1.5f, 0u);
+    gb_bsdf plastic = make(0.8f, 0.5f, 0.2f, 0.0f, 0.5f, 1.0f, 0.0f, 1.5f, 0u);
+    chi2_coat("coat 0.3 over lambert", coated(lambert, 1.0f, 0.3f), 30.0f, 0, 101);
+    chi2_coat("coat 0.3 over lambert", coated(lambert, 1.0f, 0.3f), 75.0f, 0, 102);
+    chi2_coat("coat 0.5 over metal 0.4", coated(make(0.9f, 0.6f, 0.3f, 1.0f, 0.4f, 1.0f, 0.0f, 1.5f, 0u), 0.7f, 0.5f),
+              50.0f, 0, 103);
+    chi2_coat("mirror coat over plastic (non-delta part)", coated(plastic, 1.0f, 0.0f), 40.0f, 0, 104);
+    chi2_coat("coat 0.2 over black", coated(make(0, 0, 0, 0.0f, 0.5f, 0.0f, 0.0f, 1.5f, 0u), 1.0f, 0.2f), 60.0f, 0,
+              105);
+    chi2_coat("defensive coat 0.4 over plastic", coated(plastic, 0.8f, 0.4f), 70.0f, 1, 106);
+}
+
+/* Random coated materials (rough and mirror coats, over every kind of base) keep the sample
+ * conventions of test_bsdf_sample_consistency (a non-delta sample's pdf is gb_bsdf_pdf, its
+ * weight gb_bsdf_eval·|cos|/pdf), and gb_bsdf_eval_wo returns gb_bsdf_eval's bits for them. */
+static void test_bsdf_coat_consistency(void **state)
+{
+    (void)state;
+    gb_rng rng = gb_rng_init(43, 0, 0);
+    int nondelta = 0, delta = 0;
+    for (int i = 0; i < 100000; ++i) {
+        int kind = i % 5;
+        float rough = kind == 0 ? 0.0f : gb_rng_float(&rng);
+        gb_bsdf b = gb_bsdf_make(gb_v3(gb_rng_float(&rng), gb_rng_float(&rng), gb_rng_float(&rng)),
+                                 kind == 3 ? 1.0f : gb_rng_float(&rng), rough, gb_v3s(1.0f), gb_rng_float(&rng),
+                                 kind == 4 ? gb_rng_float(&rng) : 0.0f, 1.0f + gb_rng_float(&rng),
+                                 (i & 2) ? GB_MAT_VOLUME : 0u);
+        b = coated(b, 0.05f + 0.95f * gb_rng_float(&rng), (i & 8) ? 0.0f : gb_rng_float(&rng));
+        gb_vec3 wo = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
+        gb_bsdf_wo c = gb_bsdf_wo_make(&b, wo);
+        gb_vec3 wt = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
+        gb_vec3 ea = gb_bsdf_eval(&b, wo, wt), eb = gb_bsdf_eval_wo(&b, &c, wt);
+        assert_memory_equal(&ea, &eb, sizeof ea);
+        int defensive = (i & 4) != 0;
+        float u0 = gb_rng_float(&rng), u1 = gb_rng_float(&rng), u2 = gb_rng_float(&rng);
+        gb_bsdf_sampled s;
+        int ok = defensive ? gb_bsdf_sample_defensive(&b, wo, u0, u1, u2, &s) : gb_bsdf_sample(&b, wo, u0, u1, u2, &s);
+        if (!ok)
+            continue;
+        assert_true(gb_vec3_is_finite(s.weight) && gb_vec3_is_finite(s.wi) && s.pdf > 0.0f);
+        assert_true(fabsf(gb_vec3_length(s.wi) - 1.0f) < 1e-5f);
+        if (s.flags & GB_SAMPLE_DELTA) {
+            assert_true(s.pdf <= 1.0f);
+            ++delta;
+            continue;
+        }
+        ++nondelta;
+        float pdf = defensive ? gb_bsdf_pdf_defensive(&b, wo, s.wi) : gb_bsdf_pdf(&b, wo, s.wi);
+        gb_vec3 f = gb_bsdf_eval(&b, wo, s.wi);
+        assert_true(rel_err(pdf, s.pdf) < 1e-6);
+        assert_true(rel_err(f.x * fabsf(s.wi.z) / pdf, s.weight.x) < 1e-6 || fabsf(s.weight.x) < 1e-30f);
+    }
+    printf("coat consistency: %d non-delta, %d delta samples\n", nondelta, delta);
+    assert_true(nondelta > 30000 && delta > 5000);
+}
+
+/* A coat is a delta lobe below GB_ALPHA_DELTA: a mirror coat over a mirror, over glass or over
+ * nothing is a delta BSDF; over anything rough, or rough itself, it is not. A coat is never
+ * Lambert, and a coated vertex is near-specular in gbgi when its coat is narrower than the
+ * threshold (common/gbgi.h). */
+static void test_bsdf_coat_is_delta(void **state)
+{
+    (void)state;
+    assert_true(is_delta_of(coated(make(1, 1, 1, 1.0f, 0.0f, 1, 0, 1.5f, 0u), 1.0f, 0.0f)));  /* over mirror */
+    assert_true(is_delta_of(coated(make(1, 1, 1, 0.0f, 0.7f, 1, 1, 1.5f, 0u), 0.5f, 0.03f))); /* over glass */
+    assert_true(is_delta_of(coated(make(0, 0, 0, 0.0f, 0.5f, 0, 0, 1.5f, 0u), 1.0f, 0.0f)));  /* over nothing */
+    assert_false(is_delta_of(coated(make(1, 1, 1, 1.0f, 0.0f, 1, 0, 1.5f, 0u), 1.0f, 0.2f))); /* rough coat */
+    assert_false(is_delta_of(coated(make(1, 1, 1, 0.0f, 1.0f, 0, 0, 1.5f, 0u), 1.0f, 0.0f))); /* over Lambert */
+    gb_bsdf lc = coated(make(1, 1, 1, 0.0f, 1.0f, 0, 0, 1.5f, 0u), 1.0f, 0.03f);
+    assert_false(gb_bsdf_is_lambert(&lc));
+    assert_true(gb_bsdf_scatters(&lc));
+    assert_true(gb_bsdf_is_near_specular(&lc, 0.15f, 1));
+    assert_false(gb_bsdf_mostly_diffuse(&lc));
+    gb_bsdf black = coated(make(0, 0, 0, 0.0f, 0.5f, 0, 0, 1.5f, 0u), 1.0f, 0.5f);
+    assert_true(gb_bsdf_scatters(&black));
+}
+
+/* ---------------------------------------------------------------------------------------------
  * Kernel against host (STYLE B5): kernels/test/bsdf_probe.cl evaluates the same header on the
  * first OpenCL device (PoCL here) for 20000 seeded inputs; every output must match the host
  * within 2e-3 relative + 1e-5 absolute: OpenCL allows a few ulp in sqrt/div/sin/cos and may
@@ -666,6 +853,7 @@ static void probe_inputs(float *par, float *dirs)
         q[9] = i % 3 == 0 ? 0.0f : q[9];  /* opaque */
         q[10] = 1.0f + q[10];             /* ior */
         q[11] = (float)(i & 2);           /* GB_MAT_VOLUME on half */
+        q[15] = i % 3 == 1 ? q[15] : 0.0f; /* a clearcoat on a third */
         gb_vec3 wo = gb_sample_uniform_sphere(gb_rng_float(&r), gb_rng_float(&r));
         gb_vec3 wi = gb_sample_uniform_sphere(gb_rng_float(&r), gb_rng_float(&r));
         if (i & 1)
@@ -679,6 +867,7 @@ static void probe_host(const float *q, const float *dirs, int i, float *h, float
 {
     gb_bsdf b = gb_bsdf_make(gb_v3(q[0], q[1], q[2]), q[3], q[4], gb_v3(q[5], q[6], q[7]), q[8], q[9], q[10],
                              (gb_u32)q[11]);
+    gb_bsdf_add_coat(&b, q[15], q[15] * q[15]);
     gb_vec3 wo = gb_vec3_load(dirs, 2u * (gb_u32)i), wi = gb_vec3_load(dirs, 2u * (gb_u32)i + 1u);
     gb_vec3 f = gb_bsdf_eval(&b, wo, wi);
     gb_bsdf_sampled s;
@@ -820,6 +1009,11 @@ int main(void)
         cmocka_unit_test(test_bsdf_sample_consistency),
         cmocka_unit_test(test_bsdf_is_delta),
         cmocka_unit_test(test_bsdf_degenerate_inputs),
+        cmocka_unit_test(test_bsdf_coat_matches_extension),
+        cmocka_unit_test(test_bsdf_coat_furnace),
+        cmocka_unit_test(test_bsdf_coat_chi2),
+        cmocka_unit_test(test_bsdf_coat_consistency),
+        cmocka_unit_test(test_bsdf_coat_is_delta),
         cmocka_unit_test(test_bsdf_device_matches_host),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

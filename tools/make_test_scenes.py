@@ -266,6 +266,112 @@ def make_test():
     write_gltf(TEST, "fixups.gltf", d, b)
 
 
+def make_material_features():
+    """Scenes of what real files use beyond the core material (issue 22 item 3): alphaMode,
+    KHR_texture_transform, texCoord 1, COLOR_0 and KHR_materials_clearcoat. tests/test_materials.c
+    loads them (and renders texture_transform.gltf)."""
+    # alphaMode: OPAQUE with a transparent factor (ignored), MASK with a cutoff and a texture
+    # whose texels carry alpha, BLEND, and MASK with the default cutoff.
+    img = png(2, 2, [[(255, 255, 255, 64), (255, 255, 255, 191)],
+                     [(255, 255, 255, 255), (255, 255, 255, 0)]])
+    b = Buf()
+    prims = [quad_primitive(b, U16, material=k, pts=[(x + 2 * k, y, z) for x, y, z in QUAD_P])
+             for k in range(4)]
+    mats = [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 0.2]}},
+            {"alphaMode": "MASK", "alphaCutoff": 0.6,
+             "pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 0.9],
+                                      "baseColorTexture": {"index": 0}}},
+            {"alphaMode": "BLEND", "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 0.3]}},
+            {"alphaMode": "MASK"}]
+    for m in mats:
+        m["emissiveFactor"] = [1, 1, 1]
+    d = doc(b, [{"primitives": prims}], [{"mesh": 0}], materials=mats,
+            images=[{"uri": png_uri(img)}], textures=[{"source": 0}])
+    write_gltf(TEST, "alpha_modes.gltf", d, b)
+
+    # KHR_texture_transform and TEXCOORD_1 on an emissive 2x2 texture (texel (x, y), row 0 at
+    # the top: red, green / blue, yellow), repeat-wrapped and nearest, in four quads of a 2x2
+    # grid seen by the camera, each with its own material:
+    #   0 (top left): the extension's example (offset (0, 1), rotation pi/2, scale 1/2): only
+    #     the lower-left texel (blue); rotated the other way it would show green;
+    #   1 (top right): rotation pi/2 and offset (0, 1), scale 1: the whole image turned;
+    #   2 (bottom left): texCoord 1 over a constant TEXCOORD_0 (which would show yellow);
+    #   3 (bottom right): the transform's texCoord 1 overriding texCoord 0, offset (0.5, 0) and
+    #     scale (0.5, 1): the right column only (green, yellow).
+    img = png(2, 2, [[(255, 0, 0, 255), (0, 255, 0, 255)], [(0, 0, 255, 255), (255, 255, 0, 255)]])
+    b = Buf()
+    quads = [(-0.95, 0.05), (0.05, 0.05), (-0.95, -0.95), (0.05, -0.95)]
+    prims = []
+    for k, (x0, y0) in enumerate(quads):
+        pts = [(x0 + 0.9 * x, y0 + 0.9 * y, 0.0) for x, y, _ in QUAD_P]
+        attrs = {"POSITION": b.vec3(pts), "NORMAL": b.vec3(QUAD_N)}
+        if k >= 2:
+            attrs["TEXCOORD_0"] = b.vec2([(0.75, 0.75) if k == 2 else (0.25, 0.25)] * 4)
+            attrs["TEXCOORD_1"] = b.vec2(QUAD_T)
+        else:
+            attrs["TEXCOORD_0"] = b.vec2(QUAD_T)
+        prims.append({"attributes": attrs, "indices": b.indices(QUAD_I), "material": k})
+    xforms = [({"offset": [0, 1], "rotation": math.pi / 2, "scale": [0.5, 0.5]}, 0),
+              ({"offset": [0, 1], "rotation": math.pi / 2}, 0),
+              (None, 1),
+              ({"texCoord": 1, "offset": [0.5, 0], "scale": [0.5, 1]}, 0)]
+    mats = []
+    for xf, tc in xforms:
+        ti = {"index": 0}
+        if tc:
+            ti["texCoord"] = tc
+        if xf:
+            ti["extensions"] = {"KHR_texture_transform": xf}
+        mats.append({"pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1]},
+                     "emissiveFactor": [1, 1, 1], "emissiveTexture": ti})
+    d = doc(b, [{"primitives": prims}], [{"mesh": 0}, {"camera": 0, "translation": [0, 0, 2]}],
+            scene_nodes=[0, 1], materials=mats, images=[{"uri": png_uri(img)}],
+            samplers=[{"magFilter": 9728, "minFilter": 9728}],
+            textures=[{"source": 0, "sampler": 0}],
+            cameras=[{"type": "perspective", "perspective": {
+                "yfov": 2.0 * math.atan(0.5), "aspectRatio": 1.0, "znear": 0.1}}],
+            extensionsUsed=["KHR_texture_transform"], extensionsRequired=["KHR_texture_transform"])
+    d["scenes"][0]["extras"] = {"width": 32, "height": 32, "max_depth": 1}
+    write_gltf(TEST, "texture_transform.gltf", d, b)
+
+    # COLOR_0 in the three encodings glTF allows (float VEC3, normalized u8 and u16 VEC4), one
+    # quad each, and a fourth quad without vertex colours (opaque white).
+    b = Buf()
+    cols = [(1.0, 0.5, 0.25), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0, 1.0)]
+    c8 = [(255, 128, 0, 255), (0, 255, 0, 128), (0, 0, 255, 0), (255, 255, 255, 255)]
+    c16 = [(65535, 32768, 0, 65535), (0, 65535, 0, 16384), (0, 0, 65535, 0), (65535, 65535, 65535, 65535)]
+    colour_accessors = [b.vec3(cols),
+                        b.add("B", [c for p in c8 for c in p], U8, "VEC4", 4, 34962, normalized=True),
+                        b.add("H", [c for p in c16 for c in p], U16, "VEC4", 4, 34962, normalized=True),
+                        None]
+    prims = []
+    for k, ca in enumerate(colour_accessors):
+        prim = quad_primitive(b, U16, material=0, pts=[(x + 2 * k, y, z) for x, y, z in QUAD_P])
+        if ca is not None:
+            prim["attributes"]["COLOR_0"] = ca
+        prims.append(prim)
+    d = doc(b, [{"primitives": prims}], [{"mesh": 0}], materials=[emissive()])
+    write_gltf(TEST, "vertex_colors.gltf", d, b)
+
+    # KHR_materials_clearcoat with both textures (the roughness one through TEXCOORD_1 and a
+    # transform) and a normal texture (not supported: one warning), required by the file.
+    img = png(1, 1, [[(128, 64, 0, 255)]])
+    b = Buf()
+    prim = quad_primitive(b, U16, material=0)
+    prim["attributes"]["TEXCOORD_1"] = b.vec2(QUAD_T)
+    cc = {"clearcoatFactor": 0.8, "clearcoatRoughnessFactor": 0.25,
+          "clearcoatTexture": {"index": 0},
+          "clearcoatRoughnessTexture": {"index": 0, "texCoord": 1, "extensions": {
+              "KHR_texture_transform": {"scale": [2, 2]}}},
+          "clearcoatNormalTexture": {"index": 0}}
+    d = doc(b, [{"primitives": [prim]}], [{"mesh": 0}],
+            materials=[dict(emissive(), extensions={"KHR_materials_clearcoat": cc})],
+            images=[{"uri": png_uri(img)}], textures=[{"source": 0}],
+            extensionsUsed=["KHR_materials_clearcoat", "KHR_texture_transform"],
+            extensionsRequired=["KHR_materials_clearcoat"])
+    write_gltf(TEST, "clearcoat.gltf", d, b)
+
+
 def bad_quad(**kw):
     b = Buf()
     d = doc(b, [{"primitives": [quad_primitive(b, U16, material=0)]}], [{"mesh": 0}],
@@ -551,5 +657,6 @@ def make_cornell():
 
 if __name__ == "__main__":
     make_test()
+    make_material_features()
     make_bad()
     make_cornell()

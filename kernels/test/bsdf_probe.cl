@@ -5,7 +5,8 @@
  * function of common/bsdf.h and common/sampling.h and tests can compare with the host.
  * Reads:  params[16·i + k]: base_color rgb (0–2), metallic (3), roughness (4), specular_color
  *         rgb (5–7), specular (8), transmission (9), ior (10), flags as float (11), u0 u1 u2
- *         (12–14), unused (15); dirs[6·i + k]: wo (0–2), wi (3–5).
+ *         (12–14), clearcoat factor (15; its roughness is the factor squared); dirs[6·i + k]: wo
+ *         (0–2), wi (3–5).
  * Writes: out[16·i + k]: eval rgb (0–2), pdf (3), is_delta (4), sample ok (5), sampled wi
  *         (6–8), weight rgb (9–11), sample pdf (12), sample flags (13), octahedral round trip
  *         of wo: dot(decode(encode(wo)), wo) (14), defensive pdf of wi (15); out2[4·i + k]:
@@ -26,6 +27,7 @@ __kernel void gb_bsdf_probe(const __global float *params, const __global float *
     p = params + 16u * i;
     b = gb_bsdf_make(gb_v3(p[0], p[1], p[2]), p[3], p[4], gb_v3(p[5], p[6], p[7]), p[8], p[9], p[10],
                      (gb_u32)p[11]);
+    gb_bsdf_add_coat(&b, p[15], p[15] * p[15]);
     wo = gb_vec3_load(dirs, 2u * i);
     wi = gb_vec3_load(dirs, 2u * i + 1u);
     f = gb_bsdf_eval(&b, wo, wi);

@@ -29,6 +29,9 @@ void gb_sb_free(gb_scene *s)
     free(s->path);
     free(s->positions);
     free(s->normals);
+    for (uint32_t i = 0; i < s->num_textures; i++)
+        free(s->textures[i].rgba);
+    free(s->textures);
     free(s->uvs);
     free(s->uvs1);
     free(s->colors);
@@ -116,6 +119,32 @@ void gb_sb_quad(gb_scene *s, const float *p0, const float *p1, const float *p2, 
 {
     gb_sb_triangle(s, p0, p1, p2, mat);
     gb_sb_triangle(s, p0, p2, p3, mat);
+}
+
+void gb_sb_quad_uv(gb_scene *s, const float *p0, const float *p1, const float *p2, const float *p3,
+                   const float *uv, uint32_t mat)
+{
+    static const int corner[6] = {0, 1, 2, 0, 2, 3};
+    uint32_t first = s->num_vertices;
+    gb_sb_quad(s, p0, p1, p2, p3, mat);
+    for (int k = 0; k < 6; k++) {
+        s->uvs[2 * (first + (uint32_t)k)] = uv[2 * corner[k]];
+        s->uvs[2 * (first + (uint32_t)k) + 1] = uv[2 * corner[k] + 1];
+    }
+}
+
+int gb_sb_add_texture(gb_scene *s, int w, int h, const float *rgba, int nearest, uint32_t wrap)
+{
+    s->textures = xrealloc(s->textures, (s->num_textures + 1) * sizeof(gb_texture));
+    gb_texture *t = &s->textures[s->num_textures];
+    memset(t, 0, sizeof *t);
+    t->width = w;
+    t->height = h;
+    t->rgba = xrealloc(NULL, 4 * sizeof(float) * (size_t)w * (size_t)h);
+    memcpy(t->rgba, rgba, 4 * sizeof(float) * (size_t)w * (size_t)h);
+    t->wrap_s = t->wrap_t = wrap;
+    t->nearest = nearest ? 1u : 0u;
+    return (int)s->num_textures++;
 }
 
 static void norm3(float *v)
@@ -217,6 +246,20 @@ void gb_sb_point_light(gb_scene *s, const float *pos, float r, float g, float b)
     l->intensity[1] = g;
     l->intensity[2] = b;
     l->direction[2] = -1.0f;
+}
+
+void gb_sb_directional_light(gb_scene *s, const float *dir, float r, float g, float b)
+{
+    s->lights = xrealloc(s->lights, (s->num_lights + 1) * sizeof(gb_light));
+    gb_light *l = &s->lights[s->num_lights++];
+    memset(l, 0, sizeof *l);
+    l->type = GB_LIGHT_DIRECTIONAL;
+    float d[3] = {dir[0], dir[1], dir[2]};
+    norm3(d);
+    memcpy(l->direction, d, sizeof d);
+    l->intensity[0] = r;
+    l->intensity[1] = g;
+    l->intensity[2] = b;
 }
 
 void gb_sb_finish(gb_scene *s)

@@ -30,7 +30,8 @@
 //   glTF allows for the attribute (KHR_mesh_quantization widens it), bufferView and buffer in
 //   range, bufferView inside its buffer, byteStride >= element size and a multiple of the
 //   component size, every element inside its bufferView (overflow-safe);
-// - primitives: POSITION present, NORMAL/TEXCOORD_0 counts equal POSITION's, finite values,
+// - primitives: POSITION present, NORMAL/TEXCOORD_0/TEXCOORD_1/COLOR_0 counts equal POSITION's
+//   (COLOR_0 VEC3 or VEC4, float or normalized unsigned byte/short), finite values,
 //   indices < vertex count ("index I (element k) >= N vertices"), triangle lists a multiple of
 //   3, strips and fans converted, points and lines skipped (one warning), unknown modes, material
 //   index in range;
@@ -42,8 +43,10 @@
 //   aspectRatio >= 0, a non-singular node transform;
 // - lights: known type, intensity and colour finite and >= 0, spot angles
 //   0 <= inner <= outer <= pi/2;
-// - materials: finite factors (baseColor/metallic/roughness/specular/transmission clamped to
-//   [0, 1], ior to >= 1), texture indices, image sources and samplers in range;
+// - materials: finite factors (baseColor/metallic/roughness/specular/transmission/clearcoat
+//   clamped to [0, 1], ior to >= 1), alphaMode OPAQUE/MASK/BLEND, alphaCutoff >= 0, texture
+//   indices, image sources and samplers in range, texCoord >= 0 (beyond 1: a warning, TEXCOORD_0
+//   read), KHR_texture_transform offset/scale 2 finite numbers, rotation finite;
 // - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536].
 // validate.c then drops zero-area triangles (one warning), replaces zero-length normals by the
 // face normal (one warning), fails an empty scene and warns when nothing emits.
@@ -1643,7 +1646,12 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
     s->uvs = c.uv.release();
     s->uvs1 = c.has_uv1 ? c.uv1.release() : nullptr;
     s->colors = c.has_col ? c.col.release() : nullptr;
-    s->tex_maps = c.maps.release();
+    // A scene whose every texture is read through TEXCOORD_0 untransformed has no mappings:
+    // its lookups take the path they took before mappings existed.
+    bool mapped = false;
+    for (size_t i = 0; i < c.maps.n; i++)
+        mapped |= c.maps.p[i].texcoord != 0 || c.maps.p[i].transformed != 0;
+    s->tex_maps = mapped ? c.maps.release() : nullptr;
     s->indices = c.idx.release();
     s->tri_material = c.tri_mat.release();
     s->materials = c.mats.release();

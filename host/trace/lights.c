@@ -86,7 +86,7 @@ int gb_light_sample_draw(const gb_tracer *tr, gb_vec3 p, float u0, float u1, flo
     gb_vec3 Le = gb_emission_at(tr, t, b1, b2, ng, gb_vec3_neg(wi));
     /* Rays pass through an emitter's holes (MASK) or find it with probability alpha (BLEND):
      * the light sample weighs its emission by the same coverage, so that both agree (MIS). */
-    if (sc->materials[sc->tri_material[t]].alpha_mode != GB_ALPHA_OPAQUE)
+    if (tr->num_alpha_tris && sc->materials[sc->tri_material[t]].alpha_mode != GB_ALPHA_OPAQUE)
         Le = gb_vec3_scale(Le, gb_surface_coverage(sc, t, b1, b2));
     float cos_l = fabsf(gb_vec3_dot(ng, wi));
     if (!(gb_vec3_max_comp(Le) > 0.0f) || !(cos_l > 0.0f))

@@ -4,6 +4,15 @@
 #include <math.h>
 #include <stddef.h>
 
+/* Out of line: the rare paths of the hot functions below (normal maps, emissive textures,
+ * clearcoats, vertex colours), which inlined made every hit pay for their registers
+ * (callgrind: gb_surface_from_hit 2.0M instructions dearer, 11%, on a scene with none). */
+#if defined(__GNUC__)
+#define GB_COLD __attribute__((noinline, cold))
+#else
+#define GB_COLD
+#endif
+
 static int wrap_coord(int i, int n, uint32_t mode)
 {
     if (mode == GB_WRAP_CLAMP)
@@ -75,11 +84,17 @@ static void map_uv(const gb_scene *sc, uint32_t mat, int slot, const float *uv, 
     }
 }
 
-void gb_material_texture(const gb_scene *sc, uint32_t mat, int slot, int tex, const float *uv, float *out)
+/* gb_material_texture() of a texture already looked up (not NULL). */
+static void sample_mapped(const gb_scene *sc, uint32_t mat, int slot, const gb_texture *t, const float *uv, float *out)
 {
     float u, v;
     map_uv(sc, mat, slot, uv, &u, &v);
-    gb_texture_sample(tex_of(sc, tex), u, v, out);
+    gb_texture_sample(t, u, v, out);
+}
+
+void gb_material_texture(const gb_scene *sc, uint32_t mat, int slot, int tex, const float *uv, float *out)
+{
+    sample_mapped(sc, mat, slot, tex_of(sc, tex), uv, out);
 }
 
 /* TEXCOORD_0 and TEXCOORD_1 of vertex i in uv[0..3] (TEXCOORD_1 is 0 when the scene has none). */
@@ -92,14 +107,13 @@ static void vertex_uvs(const gb_scene *sc, uint32_t i, float *uv)
 }
 
 /* Both UV sets interpolated at barycentrics (b0, b1, b2) of the triangle with vertices ix. */
-static void hit_uvs(const gb_scene *sc, const uint32_t *ix, float b0, float b1, float b2, float *uv)
+static inline void hit_uvs(const gb_scene *sc, const uint32_t *ix, float b0, float b1, float b2, float *uv)
 {
-    float a[4], b[4], c[4];
-    vertex_uvs(sc, ix[0], a);
-    vertex_uvs(sc, ix[1], b);
-    vertex_uvs(sc, ix[2], c);
-    for (int k = 0; k < 4; k++)
-        uv[k] = b0 * a[k] + b1 * b[k] + b2 * c[k];
+    const float *t = sc->uvs, *t1 = sc->uvs1;
+    uv[0] = b0 * t[2 * ix[0]] + b1 * t[2 * ix[1]] + b2 * t[2 * ix[2]];
+    uv[1] = b0 * t[2 * ix[0] + 1] + b1 * t[2 * ix[1] + 1] + b2 * t[2 * ix[2] + 1];
+    uv[2] = t1 ? b0 * t1[2 * ix[0]] + b1 * t1[2 * ix[1]] + b2 * t1[2 * ix[2]] : 0.0f;
+    uv[3] = t1 ? b0 * t1[2 * ix[0] + 1] + b1 * t1[2 * ix[1] + 1] + b2 * t1[2 * ix[2] + 1] : 0.0f;
 }
 
 /* COLOR_0 (linear RGBA) interpolated at (b0, b1, b2), or opaque white without vertex colours. */
@@ -152,6 +166,60 @@ float gb_surface_coverage(const gb_scene *sc, uint32_t tri, float b1, float b2)
     return a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;
 }
 
+/* The normal of normal texture nt (material mat, reference GB_TEX_NORMAL) at the point of
+ * triangle ix whose UV sets are uv, around the interpolated normal ns, or ns where the texture
+ * gives no usable normal (ng: the geometric normal). The tangent comes from the parameterisation of the
+ * normal texture's own coordinates (its UV set, transformed), as glTF-Sample-Viewer does
+ * without TANGENT: T follows increasing u, B = N × T. */
+GB_COLD static gb_vec3 normal_mapped(const gb_scene *sc, uint32_t mat, const gb_texture *nt, const uint32_t *ix,
+                                     const float *uv, gb_vec3 ns, gb_vec3 ng)
+{
+    const gb_material *m = &sc->materials[mat];
+    gb_vec3 p0 = gb_vec3_load(sc->positions, ix[0]);
+    gb_vec3 p1 = gb_vec3_load(sc->positions, ix[1]);
+    gb_vec3 p2 = gb_vec3_load(sc->positions, ix[2]);
+    float w0[4], w1[4], w2[4], u0, v0, u1, v1, u2, v2;
+    vertex_uvs(sc, ix[0], w0);
+    vertex_uvs(sc, ix[1], w1);
+    vertex_uvs(sc, ix[2], w2);
+    map_uv(sc, mat, GB_TEX_NORMAL, w0, &u0, &v0);
+    map_uv(sc, mat, GB_TEX_NORMAL, w1, &u1, &v1);
+    map_uv(sc, mat, GB_TEX_NORMAL, w2, &u2, &v2);
+    float du1 = u1 - u0, dv1 = v1 - v0, du2 = u2 - u0, dv2 = v2 - v0;
+    float det = du1 * dv2 - du2 * dv1;
+    if (!(fabsf(det) > 1e-20f))
+        return ns;
+    gb_vec3 e1 = gb_vec3_sub(p1, p0), e2 = gb_vec3_sub(p2, p0);
+    gb_vec3 t = gb_vec3_scale(gb_vec3_sub(gb_vec3_scale(e1, dv2), gb_vec3_scale(e2, dv1)), 1.0f / det);
+    t = gb_vec3_normalize(gb_vec3_madd(t, ns, -gb_vec3_dot(ns, t)));
+    if (!(gb_vec3_dot(t, t) > 0.5f))
+        return ns;
+    gb_vec3 b = gb_vec3_cross(ns, t);
+    float tx[4];
+    sample_mapped(sc, mat, GB_TEX_NORMAL, nt, uv, tx);
+    float x = (2.0f * tx[0] - 1.0f) * m->normal_scale, y = (2.0f * tx[1] - 1.0f) * m->normal_scale;
+    float z = 2.0f * tx[2] - 1.0f;
+    gb_vec3 nm =
+        gb_vec3_normalize(gb_vec3_add(gb_vec3_add(gb_vec3_scale(t, x), gb_vec3_scale(b, y)), gb_vec3_scale(ns, z)));
+    return gb_vec3_is_finite(nm) && gb_vec3_dot(nm, ng) > 1e-3f ? nm : ns;
+}
+
+/* base × COLOR_0 at the point (b0, b1, b2) of triangle ix. */
+GB_COLD static gb_vec3 tinted(const gb_scene *sc, const uint32_t *ix, float b0, float b1, float b2, gb_vec3 base)
+{
+    float c[4];
+    hit_color(sc, ix, b0, b1, b2, c);
+    return gb_vec3_mul(base, gb_v3(c[0], c[1], c[2]));
+}
+
+/* Adds the clearcoat of s's material at uv to s->bsdf. */
+GB_COLD static void coat_surface(const gb_scene *sc, gb_surface *s, const float *uv)
+{
+    float cc, ccr;
+    coat_at(sc, s->material, uv, &cc, &ccr);
+    gb_bsdf_add_coat(&s->bsdf, cc, ccr);
+}
+
 void gb_surface_from_hit(const gb_tracer *tr, const gb_ray_hit *h, gb_surface *s)
 {
     const gb_scene *sc = tr->scene;
@@ -185,72 +253,41 @@ void gb_surface_from_hit(const gb_tracer *tr, const gb_ray_hit *h, gb_surface *s
     s->n_smooth = ns;
 
     const gb_texture *nt = tex_of(sc, m->normal_tex);
-    if (nt) {
-        /* Tangent from the parameterisation of the normal texture's own coordinates (its UV
-         * set, transformed), as glTF-Sample-Viewer does without TANGENT: T follows increasing
-         * u, B = N × T. */
-        float w0[4], w1[4], w2[4], u0, v0, u1, v1, u2, v2;
-        vertex_uvs(sc, ix[0], w0);
-        vertex_uvs(sc, ix[1], w1);
-        vertex_uvs(sc, ix[2], w2);
-        map_uv(sc, s->material, GB_TEX_NORMAL, w0, &u0, &v0);
-        map_uv(sc, s->material, GB_TEX_NORMAL, w1, &u1, &v1);
-        map_uv(sc, s->material, GB_TEX_NORMAL, w2, &u2, &v2);
-        float du1 = u1 - u0, dv1 = v1 - v0, du2 = u2 - u0, dv2 = v2 - v0;
-        float det = du1 * dv2 - du2 * dv1;
-        if (fabsf(det) > 1e-20f) {
-            gb_vec3 e1 = gb_vec3_sub(p1, p0), e2 = gb_vec3_sub(p2, p0);
-            gb_vec3 t = gb_vec3_scale(gb_vec3_sub(gb_vec3_scale(e1, dv2), gb_vec3_scale(e2, dv1)), 1.0f / det);
-            t = gb_vec3_normalize(gb_vec3_madd(t, ns, -gb_vec3_dot(ns, t)));
-            if (gb_vec3_dot(t, t) > 0.5f) {
-                gb_vec3 b = gb_vec3_cross(ns, t);
-                float tx[4];
-                gb_material_texture(sc, s->material, GB_TEX_NORMAL, m->normal_tex, uv, tx);
-                float x = (2.0f * tx[0] - 1.0f) * m->normal_scale, y = (2.0f * tx[1] - 1.0f) * m->normal_scale;
-                float z = 2.0f * tx[2] - 1.0f;
-                gb_vec3 nm = gb_vec3_normalize(
-                    gb_vec3_add(gb_vec3_add(gb_vec3_scale(t, x), gb_vec3_scale(b, y)), gb_vec3_scale(ns, z)));
-                if (gb_vec3_is_finite(nm) && gb_vec3_dot(nm, s->ng) > 1e-3f)
-                    ns = nm;
-            }
-        }
-    }
+    if (nt)
+        ns = normal_mapped(sc, s->material, nt, ix, uv, ns, s->ng);
     s->ns = ns;
     s->frame = gb_frame_from_normal(ns);
 
     gb_vec3 base = gb_v3(m->base_color[0], m->base_color[1], m->base_color[2]);
     float metallic = m->metallic, rough = m->roughness;
-    if (tex_of(sc, m->base_color_tex)) {
+    const gb_texture *bt = tex_of(sc, m->base_color_tex);
+    if (bt) {
         float tx[4];
-        gb_material_texture(sc, s->material, GB_TEX_BASE_COLOR, m->base_color_tex, uv, tx);
+        sample_mapped(sc, s->material, GB_TEX_BASE_COLOR, bt, uv, tx);
         base = gb_vec3_mul(base, gb_v3(tx[0], tx[1], tx[2]));
     }
-    if (sc->colors) {
-        float c[4];
-        hit_color(sc, ix, b0, b1, b2, c);
-        base = gb_vec3_mul(base, gb_v3(c[0], c[1], c[2]));
-    }
-    if (tex_of(sc, m->metal_rough_tex)) {
+    if (sc->colors)
+        base = tinted(sc, ix, b0, b1, b2, base);
+    const gb_texture *mt = tex_of(sc, m->metal_rough_tex);
+    if (mt) {
         float tx[4];
-        gb_material_texture(sc, s->material, GB_TEX_METAL_ROUGH, m->metal_rough_tex, uv, tx);
+        sample_mapped(sc, s->material, GB_TEX_METAL_ROUGH, mt, uv, tx);
         rough *= tx[1];
         metallic *= tx[2];
     }
     s->Le = gb_v3(m->emissive[0], m->emissive[1], m->emissive[2]);
-    if (tex_of(sc, m->emissive_tex) && gb_vec3_max_comp(s->Le) > 0.0f) {
+    const gb_texture *et = tex_of(sc, m->emissive_tex);
+    if (et && gb_vec3_max_comp(s->Le) > 0.0f) {
         float tx[4];
-        gb_material_texture(sc, s->material, GB_TEX_EMISSIVE, m->emissive_tex, uv, tx);
+        sample_mapped(sc, s->material, GB_TEX_EMISSIVE, et, uv, tx);
         s->Le = gb_vec3_mul(s->Le, gb_v3(tx[0], tx[1], tx[2]));
     }
     s->double_sided = (m->flags & GB_MAT_DOUBLE_SIDED) != 0;
     s->bsdf = gb_bsdf_make(base, metallic, rough,
                            gb_v3(m->specular_color[0], m->specular_color[1], m->specular_color[2]), m->specular,
                            m->transmission, m->ior, m->flags);
-    if (m->clearcoat > 0.0f) {
-        float cc, ccr;
-        coat_at(sc, s->material, uv, &cc, &ccr);
-        gb_bsdf_add_coat(&s->bsdf, cc, ccr);
-    }
+    if (m->clearcoat > 0.0f)
+        coat_surface(sc, s, uv);
 }
 
 gb_vec3 gb_surface_emission(const gb_surface *s, gb_vec3 w)
@@ -265,24 +302,19 @@ gb_vec3 gb_surface_emission(const gb_surface *s, gb_vec3 w)
     return gb_v3s(0.0f);
 }
 
-gb_vec3 gb_emission_at(const gb_tracer *tr, uint32_t tri, float b1, float b2, gb_vec3 ng, gb_vec3 w)
+/* gb_emission_at() where the emission has a texture or lies under a clearcoat. */
+GB_COLD static gb_vec3 emission_mapped(const gb_scene *sc, uint32_t tri, float b1, float b2, gb_vec3 ng, gb_vec3 w,
+                                       gb_vec3 Le)
 {
-    const gb_scene *sc = tr->scene;
     uint32_t mat = sc->tri_material[tri];
     const gb_material *m = &sc->materials[mat];
-    float c = gb_vec3_dot(w, ng);
-    if (!(c > 0.0f || ((m->flags & GB_MAT_DOUBLE_SIDED) && c < 0.0f)))
-        return gb_v3s(0.0f);
-    gb_vec3 Le = gb_v3(m->emissive[0], m->emissive[1], m->emissive[2]);
     const gb_texture *et = tex_of(sc, m->emissive_tex);
-    if (!et && !(m->clearcoat > 0.0f))
-        return Le;
     const uint32_t *ix = &sc->indices[3 * tri];
     float b0 = 1.0f - b1 - b2, uv[4];
     hit_uvs(sc, ix, b0, b1, b2, uv);
     if (et) {
         float tx[4];
-        gb_material_texture(sc, mat, GB_TEX_EMISSIVE, m->emissive_tex, uv, tx);
+        sample_mapped(sc, mat, GB_TEX_EMISSIVE, et, uv, tx);
         Le = gb_vec3_mul(Le, gb_v3(tx[0], tx[1], tx[2]));
     }
     if (m->clearcoat > 0.0f) {
@@ -301,5 +333,18 @@ gb_vec3 gb_emission_at(const gb_tracer *tr, uint32_t tri, float b1, float b2, gb
         if (gb_bsdf_has_coat(&coat))
             Le = gb_vec3_scale(Le, 1.0f - gb_bsdf_coat_weight(&coat, gb_vec3_dot(w, ns)));
     }
+    return Le;
+}
+
+gb_vec3 gb_emission_at(const gb_tracer *tr, uint32_t tri, float b1, float b2, gb_vec3 ng, gb_vec3 w)
+{
+    const gb_scene *sc = tr->scene;
+    const gb_material *m = &sc->materials[sc->tri_material[tri]];
+    float c = gb_vec3_dot(w, ng);
+    if (!(c > 0.0f || ((m->flags & GB_MAT_DOUBLE_SIDED) && c < 0.0f)))
+        return gb_v3s(0.0f);
+    gb_vec3 Le = gb_v3(m->emissive[0], m->emissive[1], m->emissive[2]);
+    if (tex_of(sc, m->emissive_tex) || m->clearcoat > 0.0f)
+        return emission_mapped(sc, tri, b1, b2, ng, w, Le);
     return Le;
 }

@@ -652,25 +652,14 @@ GB_FN float gb_bsdf_pdf(const gb_bsdf *b, gb_vec3 wo, gb_vec3 wi)
     return gb_bsdf_pdf_upper(b, p, wo, wi);
 }
 
-/* gb_bsdf_sample() of the material under the coat (all of it without a coat). */
+/* gb_bsdf_sample() of the material under the coat (all of it without a coat), not pure Lambert
+ * (gb_bsdf_sample samples that itself), wo valid. */
 GB_FN int gb_bsdf_sample_base(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float u2, gb_bsdf_sampled *s)
 {
     float p[3];
     float side = wo.z < 0.0f ? -1.0f : 1.0f;
     gb_vec3 wo_l, wi_l, f;
     float pdf;
-    if (!(gb_fabsf(wo.z) >= GB_COS_EPS) || !gb_vec3_is_finite(wo))
-        return 0;
-    if (b->flags & GB_BSDF_LAMBERT) {
-        wi_l = gb_sample_cosine_hemisphere(u1, u2);
-        if (!(wi_l.z >= GB_COS_EPS) || !(gb_vec3_max_comp(b->base_color) > 0.0f))
-            return 0; /* on the rim, or black: nothing scatters */
-        s->wi = gb_v3(wi_l.x, wi_l.y, wi_l.z * side);
-        s->pdf = wi_l.z * GB_INV_PI;
-        s->weight = b->base_color; /* (base/π)·cos / (cos/π) */
-        s->flags = 0u;
-        return 1;
-    }
     wo_l = gb_v3(wo.x, wo.y, wo.z * side);
     gb_bsdf_lobe_probs(b, wo_l.z, p);
     u0 = gb_clampf(u0, 0.0f, 0.99999994f);
@@ -743,17 +732,28 @@ GB_FN int gb_bsdf_sample_base(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, 
 
 GB_FN int gb_bsdf_sample(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float u2, gb_bsdf_sampled *s)
 {
-    float side = wo.z < 0.0f ? -1.0f : 1.0f, cw, pc, pdf, p[3];
-    gb_vec3 wo_l, wi_l, h, f;
-    if (!gb_bsdf_has_coat(b))
-        return gb_bsdf_sample_base(b, wo, u0, u1, u2, s);
+    float side = wo.z < 0.0f ? -1.0f : 1.0f, cw = 0.0f, pc = 0.0f, pdf, p[3];
+    gb_vec3 wo_l = gb_v3(wo.x, wo.y, wo.z * side), wi_l, h, f;
+    int coat = gb_bsdf_has_coat(b);
     if (!(gb_fabsf(wo.z) >= GB_COS_EPS) || !gb_vec3_is_finite(wo))
         return 0;
-    wo_l = gb_v3(wo.x, wo.y, wo.z * side);
-    cw = gb_bsdf_coat_weight(b, wo_l.z);
-    pc = gb_bsdf_coat_prob(b, wo_l.z);
-    u0 = gb_clampf(u0, 0.0f, 0.99999994f);
-    if (u0 < pc) {
+    if (b->flags & GB_BSDF_LAMBERT) {
+        /* Pure Lambert (never coated) samples here, not through a call. */
+        wi_l = gb_sample_cosine_hemisphere(u1, u2);
+        if (!(wi_l.z >= GB_COS_EPS) || !(gb_vec3_max_comp(b->base_color) > 0.0f))
+            return 0; /* on the rim, or black: nothing scatters */
+        s->wi = gb_v3(wi_l.x, wi_l.y, wi_l.z * side);
+        s->pdf = wi_l.z * GB_INV_PI;
+        s->weight = b->base_color; /* (base/π)·cos / (cos/π) */
+        s->flags = 0u;
+        return 1;
+    }
+    if (coat) {
+        cw = gb_bsdf_coat_weight(b, wo_l.z);
+        pc = gb_bsdf_coat_prob(b, wo_l.z);
+        u0 = gb_clampf(u0, 0.0f, 0.99999994f);
+    }
+    if (coat && u0 < pc) {
         if (gb_bsdf_coat_is_delta(b)) {
             /* Mirror coat: f = c·F_c(μo) δ / cos, so the weight is c·F_c / (choice probability). */
             s->wi = gb_v3(-wo.x, -wo.y, wo.z);
@@ -764,9 +764,12 @@ GB_FN int gb_bsdf_sample(const gb_bsdf *b, gb_vec3 wo, float u0, float u1, float
         }
         wi_l = gb_reflect(wo_l, gb_ggx_sample_vndf(wo_l, b->clearcoat_alpha, u1, u2));
     } else {
-        /* The lobes under the coat, with u0 remapped to [0, 1) for their own choice. */
-        if (!gb_bsdf_sample_base(b, wo, (u0 - pc) / (1.0f - pc), u1, u2, s))
+        /* The lobes under the coat (all of them without one), u0 remapped to [0, 1) for their
+         * own choice. One call site, so that an uncoated BSDF samples as it did before coats. */
+        if (!gb_bsdf_sample_base(b, wo, coat ? (u0 - pc) / (1.0f - pc) : u0, u1, u2, s))
             return 0;
+        if (!coat)
+            return 1;
         if (s->flags & GB_SAMPLE_DELTA) {
             s->pdf *= 1.0f - pc;
             s->weight = gb_vec3_scale(s->weight, (1.0f - cw) / (1.0f - pc));

@@ -407,7 +407,8 @@ static double bsdf_chi2_pdf(void *vctx, gb_vec3 w)
     return c->defensive ? gb_bsdf_pdf_defensive(&c->b, c->wo, w) : gb_bsdf_pdf(&c->b, c->wo, w);
 }
 
-static void chi2_bsdf(const char *name, gb_bsdf b, float theta_o, int defensive, gb_u64 seed)
+/* One chi² test of a family of num_tests (Šidák correction). */
+static void chi2_family(const char *name, gb_bsdf b, float theta_o, int defensive, gb_u64 seed, int num_tests)
 {
     bsdf_ctx c;
     char full[128];
@@ -417,7 +418,12 @@ static void chi2_bsdf(const char *name, gb_bsdf b, float theta_o, int defensive,
     snprintf(full, sizeof full, "%s theta_o %.0f", name, theta_o);
     /* 8 Gauss points per 2.25° cell side resolve GGX lobes down to roughness 0.2 (α = 0.04,
      * ~2.3° wide): the quadrature error is then far below the count noise. */
-    assert_true(gb_chi2_run(full, bsdf_chi2_sample, bsdf_chi2_pdf, &c, CHI2_SAMPLES, 8, seed, NUM_CHI2));
+    assert_true(gb_chi2_run(full, bsdf_chi2_sample, bsdf_chi2_pdf, &c, CHI2_SAMPLES, 8, seed, num_tests));
+}
+
+static void chi2_bsdf(const char *name, gb_bsdf b, float theta_o, int defensive, gb_u64 seed)
+{
+    chi2_family(name, b, theta_o, defensive, seed, NUM_CHI2);
 }
 
 static void test_bsdf_chi2(void **state)
@@ -741,13 +747,7 @@ static void test_bsdf_coat_furnace(void **state)
 #define NUM_COAT_CHI2 6
 static void chi2_coat(const char *name, gb_bsdf b, float theta_o, int defensive, gb_u64 seed)
 {
-    bsdf_ctx c;
-    char full[128];
-    c.b = b;
-    c.wo = dir_deg(theta_o, 30.0f);
-    c.defensive = defensive;
-    snprintf(full, sizeof full, "%s theta_o %.0f", name, theta_o);
-    assert_true(gb_chi2_run(full, bsdf_chi2_sample, bsdf_chi2_pdf, &c, CHI2_SAMPLES, 8, seed, NUM_COAT_CHI2));
+    chi2_family(name, b, theta_o, defensive, seed, NUM_COAT_CHI2);
 }
 
 static void test_bsdf_coat_chi2(void **state)

@@ -169,7 +169,7 @@ struct Ctx {
     std::set<std::array<int, 5>> checked_sets;
     std::map<std::array<int, 6>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
-    bool warned_ext_tex = false;
+    bool warned_ext_tex = false, warned_coat_normal = false;
     ~Ctx()
     {
         for (size_t i = 0; i < texs.n; i++)
@@ -474,7 +474,7 @@ bool comp_allowed(const Ctx &c, Sem sem, int ct, bool norm)
     case SEM_NORMAL: return f || (c.quantization && norm && (b || s));
     case SEM_TEXCOORD:
         return f || (norm && (ub || us)) || (c.quantization && (b || ub || s || us));
-    case SEM_COLOR: return f || (norm && (ub || us)) || (c.quantization && norm && (b || s));
+    case SEM_COLOR: return f || (norm && (ub || us));
     case SEM_INDICES:
         return !norm && (ub || us || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
     }
@@ -1469,6 +1469,13 @@ void convert_material(Ctx &c, int mi)
                                             &map[GB_TEX_CLEARCOAT_ROUGH]);
         static const char *const keys[] = {"clearcoatNormalTexture", nullptr};
         warn_ext_texture(c, *e, keys, mi, "KHR_materials_clearcoat");
+        // The coat shares the shading normal (common/bsdf.h); the extension leaves it
+        // unmapped when it has no normal texture of its own.
+        if (g.clearcoat > 0.0f && g.normal_tex >= 0 && !c.warned_coat_normal) {
+            c.warned_coat_normal = true;
+            gb_warnf("%s: %s: the clearcoat follows normalTexture (KHR_materials_clearcoat leaves it "
+                     "unmapped)", n, whob);
+        }
     }
     c.mats.push(g);
     for (const gb_tex_map &mp : map)

@@ -531,6 +531,44 @@ static void test_bsdf_bins_only_for_glossy(void **state)
     assert_int_equal(gb_bins_k(&metal_sharp), 8);
 }
 
+enum { SAMPLED_NONDELTA = 1, SAMPLED_DELTA = 2, SAMPLED_TRANSMIT = 4 };
+
+/* Draws one sample of b at wo (defensive or not) with (u0, u1, u2) and asserts the sample
+ * conventions of bsdf.h on it (see test_bsdf_sample_consistency); returns SAMPLED_* flags of
+ * what it was, 0 when nothing was drawn. */
+static int check_sample(const gb_bsdf *b, gb_vec3 wo, int defensive, float u0, float u1, float u2)
+{
+    gb_bsdf_sampled s;
+    int ok = defensive ? gb_bsdf_sample_defensive(b, wo, u0, u1, u2, &s) : gb_bsdf_sample(b, wo, u0, u1, u2, &s);
+    int kind = 0;
+    if (!ok)
+        return 0;
+    assert_true(gb_vec3_is_finite(s.weight) && gb_vec3_is_finite(s.wi) && isfinite(s.pdf));
+    assert_true(s.pdf > 0.0f);
+    assert_true(s.weight.x >= 0.0f && s.weight.y >= 0.0f && s.weight.z >= 0.0f);
+    assert_true(fabsf(gb_vec3_length(s.wi) - 1.0f) < 1e-5f);
+    if (s.flags & GB_SAMPLE_TRANSMIT) {
+        assert_true(s.wi.z * wo.z < 0.0f);
+        kind |= SAMPLED_TRANSMIT;
+    } else {
+        assert_true(s.wi.z * wo.z > 0.0f);
+    }
+    if (s.flags & GB_SAMPLE_DELTA) {
+        assert_true(s.pdf <= 1.0f);
+        return kind | SAMPLED_DELTA;
+    }
+    float pdf = defensive ? gb_bsdf_pdf_defensive(b, wo, s.wi) : gb_bsdf_pdf(b, wo, s.wi);
+    gb_vec3 f = gb_bsdf_eval(b, wo, s.wi);
+    assert_true(rel_err(pdf, s.pdf) < 1e-6);
+    assert_true(rel_err(f.x * fabsf(s.wi.z) / pdf, s.weight.x) < 1e-6 || fabsf(s.weight.x) < 1e-30f);
+    assert_true(rel_err(f.z * fabsf(s.wi.z) / pdf, s.weight.z) < 1e-6 || fabsf(s.weight.z) < 1e-30f);
+    if (defensive)
+        assert_true(s.pdf >= 0.5f * fabsf(s.wi.z) * GB_INV_PI * (1.0f - 1e-6f));
+    else
+        assert_true(gb_vec3_max_comp(f) > 0.0f);
+    return kind | SAMPLED_NONDELTA;
+}
+
 /* Every sample is finite with pdf > 0 and a unit wi on the side its flags say; a non-delta
  * sample's pdf is gb_bsdf_pdf(wo, wi) and its weight is gb_bsdf_eval·|cos|/pdf (both computed by
  * the same code on the same values: 1e-6 relative). Same for defensive sampling, whose pdf is
@@ -550,35 +588,10 @@ static void test_bsdf_sample_consistency(void **state)
         gb_vec3 wo = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
         int defensive = (i & 4) != 0;
         float u0 = gb_rng_float(&rng), u1 = gb_rng_float(&rng), u2 = gb_rng_float(&rng);
-        gb_bsdf_sampled s;
-        int ok = defensive ? gb_bsdf_sample_defensive(&b, wo, u0, u1, u2, &s) : gb_bsdf_sample(&b, wo, u0, u1, u2, &s);
-        if (!ok)
-            continue;
-        assert_true(gb_vec3_is_finite(s.weight) && gb_vec3_is_finite(s.wi) && isfinite(s.pdf));
-        assert_true(s.pdf > 0.0f);
-        assert_true(s.weight.x >= 0.0f && s.weight.y >= 0.0f && s.weight.z >= 0.0f);
-        assert_true(fabsf(gb_vec3_length(s.wi) - 1.0f) < 1e-5f);
-        if (s.flags & GB_SAMPLE_TRANSMIT) {
-            assert_true(s.wi.z * wo.z < 0.0f);
-            ++transmit;
-        } else {
-            assert_true(s.wi.z * wo.z > 0.0f);
-        }
-        if (s.flags & GB_SAMPLE_DELTA) {
-            assert_true(s.pdf <= 1.0f);
-            ++delta;
-            continue;
-        }
-        ++nondelta;
-        float pdf = defensive ? gb_bsdf_pdf_defensive(&b, wo, s.wi) : gb_bsdf_pdf(&b, wo, s.wi);
-        gb_vec3 f = gb_bsdf_eval(&b, wo, s.wi);
-        assert_true(rel_err(pdf, s.pdf) < 1e-6);
-        assert_true(rel_err(f.x * fabsf(s.wi.z) / pdf, s.weight.x) < 1e-6 || fabsf(s.weight.x) < 1e-30f);
-        assert_true(rel_err(f.z * fabsf(s.wi.z) / pdf, s.weight.z) < 1e-6 || fabsf(s.weight.z) < 1e-30f);
-        if (defensive)
-            assert_true(s.pdf >= 0.5f * fabsf(s.wi.z) * GB_INV_PI * (1.0f - 1e-6f));
-        else
-            assert_true(gb_vec3_max_comp(f) > 0.0f);
+        int k = check_sample(&b, wo, defensive, u0, u1, u2);
+        nondelta += (k & SAMPLED_NONDELTA) != 0;
+        delta += (k & SAMPLED_DELTA) != 0;
+        transmit += (k & SAMPLED_TRANSMIT) != 0;
     }
     printf("consistency: %d non-delta, %d delta, %d transmitted samples\n", nondelta, delta, transmit);
     assert_true(nondelta > 50000 && delta > 5000 && transmit > 1000);
@@ -766,8 +779,8 @@ static void test_bsdf_coat_chi2(void **state)
 }
 
 /* Random coated materials (rough and mirror coats, over every kind of base) keep the sample
- * conventions of test_bsdf_sample_consistency (a non-delta sample's pdf is gb_bsdf_pdf, its
- * weight gb_bsdf_eval·|cos|/pdf), and gb_bsdf_eval_wo returns gb_bsdf_eval's bits for them. */
+ * conventions of test_bsdf_sample_consistency (check_sample), and gb_bsdf_eval_wo returns
+ * gb_bsdf_eval's bits for them. */
 static void test_bsdf_coat_consistency(void **state)
 {
     (void)state;
@@ -786,24 +799,10 @@ static void test_bsdf_coat_consistency(void **state)
         gb_vec3 wt = gb_sample_uniform_sphere(gb_rng_float(&rng), gb_rng_float(&rng));
         gb_vec3 ea = gb_bsdf_eval(&b, wo, wt), eb = gb_bsdf_eval_wo(&b, &c, wt);
         assert_memory_equal(&ea, &eb, sizeof ea);
-        int defensive = (i & 4) != 0;
         float u0 = gb_rng_float(&rng), u1 = gb_rng_float(&rng), u2 = gb_rng_float(&rng);
-        gb_bsdf_sampled s;
-        int ok = defensive ? gb_bsdf_sample_defensive(&b, wo, u0, u1, u2, &s) : gb_bsdf_sample(&b, wo, u0, u1, u2, &s);
-        if (!ok)
-            continue;
-        assert_true(gb_vec3_is_finite(s.weight) && gb_vec3_is_finite(s.wi) && s.pdf > 0.0f);
-        assert_true(fabsf(gb_vec3_length(s.wi) - 1.0f) < 1e-5f);
-        if (s.flags & GB_SAMPLE_DELTA) {
-            assert_true(s.pdf <= 1.0f);
-            ++delta;
-            continue;
-        }
-        ++nondelta;
-        float pdf = defensive ? gb_bsdf_pdf_defensive(&b, wo, s.wi) : gb_bsdf_pdf(&b, wo, s.wi);
-        gb_vec3 f = gb_bsdf_eval(&b, wo, s.wi);
-        assert_true(rel_err(pdf, s.pdf) < 1e-6);
-        assert_true(rel_err(f.x * fabsf(s.wi.z) / pdf, s.weight.x) < 1e-6 || fabsf(s.weight.x) < 1e-30f);
+        int k = check_sample(&b, wo, (i & 4) != 0, u0, u1, u2);
+        nondelta += (k & SAMPLED_NONDELTA) != 0;
+        delta += (k & SAMPLED_DELTA) != 0;
     }
     printf("coat consistency: %d non-delta, %d delta samples\n", nondelta, delta);
     assert_true(nondelta > 30000 && delta > 5000);

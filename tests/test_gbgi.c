@@ -20,10 +20,8 @@
 #include "graph/gbgi.h"
 #include "image/film.h"
 #include "image/metrics.h"
-#include "support/scene_build.h"
-#ifdef GB_TEST_DEVICE
 #include "support/cl_fixture.h"
-#endif
+#include "support/scene_build.h"
 #include "trace/render.h"
 #include "trace/tracer.h"
 
@@ -38,16 +36,7 @@ static void gbgi_defaults(gb_gbgi_opts *g)
 #endif
 }
 
-#ifdef GB_TEST_DEVICE
-#define NEED_DEVICE(state)                                                     \
-    do {                                                                       \
-        gb_cl_context *ctx_;                                                   \
-        GB_CL_FIXTURE(state, ctx_);                                            \
-        (void)ctx_;                                                            \
-    } while (0)
-#else
-#define NEED_DEVICE(state) (void)(state)
-#endif
+#define NEED_DEVICE(state) GB_CL_NEED_DEVICE(state)
 
 static void base_opts(gb_render_opts *o, int w, int h, uint32_t spp, int depth, uint64_t seed)
 {

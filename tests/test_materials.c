@@ -24,24 +24,13 @@
 #include "graph/gbgi.h"
 #include "image/film.h"
 #include "scene/scene.h"
-#include "support/scene_build.h"
-#ifdef GB_TEST_DEVICE
 #include "support/cl_fixture.h"
-#endif
+#include "support/scene_build.h"
 #include "trace/render.h"
 #include "trace/shade.h"
 #include "trace/tracer.h"
 
-#ifdef GB_TEST_DEVICE
-#define NEED_DEVICE(state)                                                     \
-    do {                                                                       \
-        gb_cl_context *ctx_;                                                   \
-        GB_CL_FIXTURE(state, ctx_);                                            \
-        (void)ctx_;                                                            \
-    } while (0)
-#else
-#define NEED_DEVICE(state) (void)(state)
-#endif
+#define NEED_DEVICE(state) GB_CL_NEED_DEVICE(state)
 
 #define NEAR(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
 

@@ -33,4 +33,18 @@ int gb_cl_fixture_teardown(void **state);
         (ctx_var) = ((gb_cl_fixture *)*(state))->ctx;                                  \
     } while (0)
 
+/* For a test file built twice, once on the host reference and once with GB_TEST_DEVICE on the
+ * device (test_gbgi.c, test_materials.c): in the device build the test needs the fixture's
+ * device (GB_CL_FIXTURE), in the host build it runs as it is. */
+#ifdef GB_TEST_DEVICE
+#define GB_CL_NEED_DEVICE(state)                                               \
+    do {                                                                       \
+        gb_cl_context *ctx_;                                                   \
+        GB_CL_FIXTURE(state, ctx_);                                            \
+        (void)ctx_;                                                            \
+    } while (0)
+#else
+#define GB_CL_NEED_DEVICE(state) (void)(state)
+#endif
+
 #endif

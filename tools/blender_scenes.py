@@ -36,14 +36,12 @@ GBGI_MAX_DEPTH = 32
 
 # --- Images made here (no downloaded content) ---------------------------------------------
 
-def packed_image(name, rgba, non_color=False):
-    """A packed 8-bit image from a (h, w, 4) float array in [0, 1], top row first. Colour
-    images are sRGB-encoded values (Blender's default for byte images)."""
+def packed_image(name, rgba):
+    """A packed 8-bit image from a (h, w, 4) float array in [0, 1], top row first: sRGB-encoded
+    values, Blender's default for byte images."""
     h, w, _ = rgba.shape
     img = bpy.data.images.new(name, w, h, alpha=True)
     img.pixels.foreach_set(np.ascontiguousarray(rgba[::-1], dtype=np.float32).ravel())
-    if non_color:
-        img.colorspace_settings.name = "Non-Color"
     img.file_format = "PNG"
     img.pack()
     return img
@@ -330,8 +328,8 @@ def camera(location, target, fov_deg):
 # --- The scenes --------------------------------------------------------------------------------
 
 def scene_room(out):
-    """A closed 5 x 5 x 3 m room: plank floor (packed PNG, glossy), gold Suzanne, glass sphere,
-    blue plastic cube, an emissive ceiling panel, a 60 W point light and a 120 W spot."""
+    """A closed 5 x 5 x 3 m room: plank floor (packed PNG, glossy), gold Suzanne, a solid glass
+    sphere, a blue plastic cube, an emissive ceiling panel, a 60 W point light and a 120 W spot."""
     scene = reset()
     wall = material("Wall", (0.75, 0.73, 0.7), roughness=0.9)
     blue_wall = material("BlueWall", (0.35, 0.45, 0.65), roughness=0.9)

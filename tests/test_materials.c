@@ -778,7 +778,8 @@ static void test_gltf_rejects_bad_material_features(void **state)
         {"texture_transform.gltf", "\"scale\": [", "\"scale\": [0.5], \"unused\": [",
          "material 0: emissiveTexture: KHR_texture_transform.scale is not 2 finite numbers"},
         {"texture_transform.gltf", "\"texCoord\": 1,", "\"texCoord\": -1,",
-         "material 3: emissiveTexture: KHR_texture_transform.texCoord is not an index"},
+         /* Refused by the raw JSON pass (host/scene/raw_json.c) before the material is read. */
+         "material 3: emissiveTexture.extensions.KHR_texture_transform.texCoord -1 is negative"},
         {"clearcoat.gltf", "\"clearcoatTexture\"", "\"clearcoatTexture\": {\"texCoord\": 0}, \"unused\"",
          "material 0: clearcoatTexture has no texture index"},
     };

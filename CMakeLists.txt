@@ -24,6 +24,15 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+# MPI (issue 24: one render's rounds across ranks): on by default when CMake finds it;
+# -DGB_MPI=OFF builds the one-process group (host/dist/dist_single.c) and links no MPI library.
+if(NOT DEFINED GB_MPI OR GB_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+option(GB_MPI "Distribute a render's rounds over MPI ranks (mpirun, srun)" ${MPI_C_FOUND})
+if(GB_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "GB_MPI=ON but CMake found no MPI for C (Debian: apt-get install openmpi-bin libopenmpi-dev)")
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(GB_WERROR)

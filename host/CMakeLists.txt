@@ -9,8 +9,15 @@ file(GLOB GB_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/graph/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/image/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/dist/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c)
 list(FILTER GB_CORE_SOURCES EXCLUDE REGEX ".*/cli/main\\.c$")
+# The process group: MPI ranks, or one process without any MPI library (host/dist/dist.h).
+if(GB_MPI)
+  list(FILTER GB_CORE_SOURCES EXCLUDE REGEX ".*/dist/dist_single\\.c$")
+else()
+  list(FILTER GB_CORE_SOURCES EXCLUDE REGEX ".*/dist/dist_mpi\\.c$")
+endif()
 add_library(gb_core STATIC ${GB_CORE_SOURCES})
 target_include_directories(gb_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels
                            ${CMAKE_CURRENT_BINARY_DIR})
@@ -18,6 +25,9 @@ target_compile_definitions(gb_core PUBLIC GB_VERSION="${PROJECT_VERSION}"
                            GB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(gb_core PUBLIC gb_kernel_sources OpenCL::OpenCL embree OpenEXR::OpenEXRCore
                       TinyGLTF::TinyGLTF PkgConfig::STB OpenMP::OpenMP_C Threads::Threads m)
+if(GB_MPI)
+  target_link_libraries(gb_core PUBLIC MPI::MPI_C)
+endif()
 
 add_executable(gbgi cli/main.c)
 target_link_libraries(gbgi PRIVATE gb_core)

@@ -238,6 +238,54 @@ gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_devic
                      spec);
 }
 
+gb_status gb_cl_device_rank_spec(const char *spec, unsigned local_rank, char *out, size_t size)
+{
+    if (!spec || !*spec) {
+        const char *env = getenv("GBGI_DEVICE");
+        spec = env && *env ? env : NULL;
+    }
+    snprintf(out, size, "%s", spec ? spec : "");
+    if (spec)
+        return GB_OK;
+    cl_platform_id plats[MAX_PLATFORMS];
+    cl_uint np = 0;
+    /* No platform: "" too, and the render reports it (or falls back to the host) as one
+     * process does. */
+    if (clGetPlatformIDs(MAX_PLATFORMS, plats, &np) != CL_SUCCESS || np == 0)
+        return GB_OK;
+    if (np > MAX_PLATFORMS)
+        np = MAX_PLATFORMS;
+    gb_status st = GB_OK;
+    /* Two passes: count the GPUs, then take number local_rank mod count. */
+    unsigned want = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        unsigned k = 0;
+        for (cl_uint p = 0; p < np; p++) {
+            cl_device_id devs[MAX_DEVICES];
+            cl_uint nd = 0;
+            if ((st = get_devices(plats[p], devs, &nd)) != GB_OK)
+                return st;
+            for (cl_uint d = 0; d < nd; d++) {
+                cl_device_type type = 0;
+                GB_CL_TRY(clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof type, &type, NULL), st, fail);
+                if (!(type & CL_DEVICE_TYPE_GPU))
+                    continue;
+                if (pass == 1 && k == want) {
+                    snprintf(out, size, "%u:%u", p, d);
+                    return GB_OK;
+                }
+                k++;
+            }
+        }
+        if (k == 0)
+            return GB_OK; /* no GPU: the default device, shared (PoCL has one CPU device) */
+        want = local_rank % k;
+    }
+    return GB_OK;
+fail:
+    return st;
+}
+
 gb_status gb_cl_context_create(const char *spec, gb_cl_context **out)
 {
     gb_status st = GB_OK;

@@ -59,6 +59,14 @@ gb_status gb_cl_device_list(FILE *out);
 gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_device_id *device,
                             gb_cl_device_info *info);
 
+/* The device spec for rank local_rank of a node (issue 24: one device per rank): spec when it
+ * is set (--device), else GBGI_DEVICE when set, else "P:D" of GPU number local_rank mod (the
+ * GPUs there are), counted in `gbgi devices` order, else "" (no GPU: the default device, which
+ * the ranks of a node share; also when there is no OpenCL platform, which the render then
+ * reports as one process does). Writes it to out (size bytes). An OpenCL error (logged) when
+ * a platform's devices cannot be listed. */
+gb_status gb_cl_device_rank_spec(const char *spec, unsigned local_rank, char *out, size_t size);
+
 /* Selects a device as gb_cl_device_find() does, checks that it has cl_khr_int64_base_atomics
  * (GB_MISSING_EXTENSION otherwise, naming the device and suggesting --device), and creates its
  * context and queue. On success *out owns them; release with gb_cl_context_destroy(). On failure

@@ -7,19 +7,60 @@
 #include "bench/bench_kernels.h"
 #include "cl/device.h"
 #include "cli/commands.h"
+#include "core/alloc.h"
 #include "core/log.h"
+#include "dist/dist.h"
+
+/* One line for rank 0's table: where this rank runs and the device a render there takes. */
+static void rank_line(char *line, size_t size)
+{
+    char spec[64];
+    cl_platform_id p;
+    cl_device_id d;
+    gb_cl_device_info info;
+    int n = snprintf(line, size, "rank %-4d %-24.24s local %d/%d  ", gb_dist_rank(), gb_dist_node(),
+                     gb_dist_local_rank(), gb_dist_local_size());
+    if (n < 0 || (size_t)n >= size)
+        return;
+    if (gb_cl_device_rank_spec(NULL, (unsigned)gb_dist_local_rank(), spec, sizeof spec) != GB_OK ||
+        gb_cl_device_find(spec[0] ? spec : NULL, &p, &d, &info) != GB_OK)
+        snprintf(line + n, size - (size_t)n, "no device (%.96s)", gb_log_last_error());
+    else
+        snprintf(line + n, size - (size_t)n, "%u:%u %.96s", info.platform_index, info.device_index, info.name);
+}
 
 gb_status gb_cmd_devices(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-            printf("usage: gbgi devices\n  Lists every OpenCL platform and device (P:D for --device).\n");
+            printf("usage: gbgi devices\n  Lists every OpenCL platform and device (P:D for --device); under\n"
+                   "  mpirun or srun also which device each rank renders on.\n");
             return GB_OK;
         }
         fprintf(stderr, "usage: gbgi devices\n");
         return gb_errorf(GB_USAGE, "devices: unknown argument '%s'", argv[i]);
     }
-    return gb_cl_device_list(stdout);
+    const int rank = gb_dist_rank(), ranks = gb_dist_size();
+    gb_status st = rank == 0 ? gb_cl_device_list(stdout) : GB_OK;
+    if (ranks == 1)
+        return st;
+    /* Under MPI: every rank's choice (GBGI_DEVICE, else GPU number local rank mod GPUs, else
+     * the shared default device), gathered to rank 0 in rank order. */
+    enum { LINE = 256 };
+    char mine[LINE];
+    rank_line(mine, sizeof mine);
+    char *all = rank == 0 ? gb_malloc_array((size_t)ranks, LINE) : NULL;
+    char dummy[LINE];
+    gb_dist_gather(mine, LINE, all ? all : dummy);
+    if (rank == 0) {
+        if (!all)
+            return gb_errorf(GB_NOMEM, "devices: out of host memory for %d ranks", ranks);
+        printf("# %d MPI ranks: the device each renders on (--device or GBGI_DEVICE overrides)\n", ranks);
+        for (int r = 0; r < ranks; r++)
+            printf("%s\n", all + (size_t)r * LINE);
+        gb_free(all);
+    }
+    return st;
 }
 
 static const char bench_usage[] =

@@ -8,6 +8,7 @@
 #include "core/alloc.h"
 #include "core/log.h"
 #include "core/signal.h"
+#include "dist/dist.h"
 
 static const char help_text[] =
     "gbgi " GB_VERSION " - graph-based global illumination on OpenCL\n"
@@ -30,10 +31,8 @@ static int exit_code(gb_status st)
     return st == GB_USAGE ? 2 : 1;
 }
 
-int main(int argc, char **argv)
+static int run_command(int argc, char **argv)
 {
-    gb_fault_init();
-    gb_interrupt_install();
     if (argc < 2) {
         fputs(help_text, stderr);
         return 2;
@@ -63,4 +62,16 @@ int main(int argc, char **argv)
     }
     fprintf(stderr, "gbgi: unknown command '%s'\n\n%s", cmd, help_text);
     return 2;
+}
+
+int main(int argc, char **argv)
+{
+    gb_fault_init();
+    /* Under mpirun or srun the process joins the job first (its rank decides what it prints),
+     * then takes SIGINT/SIGTERM, which the launchers forward to every rank. */
+    gb_status st = gb_dist_init(&argc, &argv);
+    gb_interrupt_install();
+    int rc = st ? exit_code(st) : run_command(argc, argv);
+    gb_dist_finalize();
+    return rc;
 }

@@ -4,7 +4,6 @@
 #include <inttypes.h>
 #include <limits.h>
 #include <math.h>
-#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +15,8 @@
 #include "core/file.h"
 #include "core/log.h"
 #include "core/progress.h"
+#include "cl/device.h"
+#include "dist/dist.h"
 #include "image/exr.h"
 #include "image/film.h"
 #include "image/png.h"
@@ -34,7 +35,8 @@ static const char usage_text[] =
     "      --height H         image height (default: scene extras, else from the aspect ratio)\n"
     "      --max-depth D      path segments including the camera ray (default: scene extras, else 32)\n"
     "      --seed S           random seed (default 0)\n"
-    "      --threads N        host threads (default: all cores)\n"
+    "      --threads N        host threads (default: all cores; under MPI the node's cores shared\n"
+    "                         among its ranks)\n"
     "      --camera N         which camera of the scene (default 0)\n"
     "      --stats OUT.json   write render statistics as one JSON object\n"
     "      --quiet            no progress line or summary\n"
@@ -53,7 +55,8 @@ static const char usage_text[] =
     "                         a 1 GiB working set unless that is under 16 spp; rounds split evenly)\n"
     "      --progressive      shrink voxels from round to round (consistent)\n"
     "      --resume           continue from OUT.exr.ckpt, written after every round\n"
-    "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE)\n"
+    "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE; under MPI\n"
+    "                         by default GPU number (local rank mod GPUs) of the rank's node)\n"
     "      --graph-host       run the graph stages with the host reference instead of OpenCL\n"
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
     "      --glossy-voxels    voxelise mostly glossy vertices (metals) above --near-specular too;\n"
@@ -67,7 +70,9 @@ static const char usage_text[] =
     "      --voxel-refine L   a voxel whose records disagree about the light (lit on one side, dark\n"
     "                         on the other: thin walls, shadow edges) splits into voxels L levels\n"
     "                         finer, 0 = never (default 2)\n"
-    "With no SCENE the built-in Cornell box is rendered.\n";
+    "With no SCENE the built-in Cornell box is rendered.\n"
+    "Under mpirun or srun (--mpi=pmix) the ranks share one render (the same bytes as one process);\n"
+    "rank 0 writes the outputs and the checkpoint.\n";
 
 typedef struct render_args {
     const char *scene_path;
@@ -225,6 +230,7 @@ static gb_status write_stats(const char *path, const char *integrator, const gb_
     gb_json_string(f, sc->path);
     fprintf(f, ", \"width\": %d, \"height\": %d, \"spp\": %u, \"seed\": %" PRIu64 ", \"threads\": %d", o->width,
             o->height, rs->spp, o->seed, o->threads);
+    fprintf(f, ", \"ranks\": %d", gb_dist_size());
     fprintf(f, ", \"max_depth\": %d, \"seconds\": %.6f, \"render_seconds\": %.6f", o->max_depth, seconds, rs->seconds);
     fprintf(f, ", \"rays\": %" PRIu64 ", \"rays_per_second\": %.1f", rs->rays,
             rs->seconds > 0.0 ? (double)rs->rays / rs->seconds : 0.0);
@@ -243,6 +249,7 @@ static gb_status write_stats(const char *path, const char *integrator, const gb_
         fprintf(f, ", \"peak_device_bytes\": %" PRIu64 ", \"peak_host_bytes\": %" PRIu64, gs->peak_device_bytes,
                 gs->peak_host_bytes);
         fprintf(f, ", \"device_setup_seconds\": %.6f", gs->build_seconds);
+        fprintf(f, ", \"wait_seconds\": %.6f, \"reduce_seconds\": %.6f", gs->wait_seconds, gs->reduce_seconds);
         fprintf(f, ", \"stage_seconds\": {");
         for (int i = 0; i < GB_STAGE_COUNT; i++)
             fprintf(f, "%s\"%s\": %.6f", i ? ", " : "", stage_names[i], gs->stage[i]);
@@ -259,31 +266,45 @@ gb_status gb_cmd_render(int argc, char **argv)
     gb_status st = parse_args(argc, argv, &a);
     if (st || a.help)
         return st;
-    if (a.quiet)
+    if (a.quiet && gb_log_get_level() > GB_LOG_WARN) /* MPI ranks but 0 log errors only */
         gb_log_set_level(GB_LOG_WARN);
+    /* Under MPI rank 0 alone touches the outputs and the checkpoint (the other ranks' nodes
+     * need not share its file system), and the job agrees on the setup before it renders, so
+     * that a fault on any rank stops them all. */
+    const int rank = gb_dist_rank();
 
     gb_scene *scene = NULL;
     gb_tracer *tracer = NULL;
     gb_film film = {0};
     float *rgb = NULL;
+    gb_render_opts o = {0};
+    gb_render_stats rs = {0};
+    gb_gbgi_stats gs = {0};
+    const char *integrator = a.mode_gbgi ? "gbgi" : "pt";
+    char ckpt[4096], device[64];
 
     /* Fail on unwritable outputs before the render, not after it. */
-    if ((st = gb_file_check_writable(a.out_exr)))
-        goto done;
-    if (a.out_png && (st = gb_file_check_writable(a.out_png)))
-        goto done;
-    if (a.out_stats && (st = gb_file_check_writable(a.out_stats)))
-        goto done;
+    if (rank == 0 && (st = gb_file_check_writable(a.out_exr)))
+        goto setup;
+    if (rank == 0 && a.out_png && (st = gb_file_check_writable(a.out_png)))
+        goto setup;
+    if (rank == 0 && a.out_stats && (st = gb_file_check_writable(a.out_stats)))
+        goto setup;
+    if (a.mode_gbgi && !a.g.host_only && gb_dist_local_size() > 1) {
+        /* One device per rank of a node (issue 24); --device or GBGI_DEVICE overrides. */
+        if ((st = gb_cl_device_rank_spec(a.g.device, (unsigned)gb_dist_local_rank(), device, sizeof device)))
+            goto setup;
+        a.g.device = device[0] ? device : NULL;
+    }
 
     st = a.scene_path ? gb_scene_load(a.scene_path, NULL, &scene) : gb_scene_cornell(&scene);
     if (st)
-        goto done;
+        goto setup;
 
-    gb_render_opts o = {0};
     o.seed = a.seed;
-    o.threads = a.threads > 0 ? (int)a.threads : omp_get_max_threads();
+    o.threads = a.threads > 0 ? (int)a.threads : gb_dist_default_threads();
     o.camera = (int)a.camera;
-    o.quiet = a.quiet;
+    o.quiet = a.quiet || rank != 0;
     o.emit_rays = (uint32_t)a.emit_rays; /* 0: the integrator's default */
     o.time_limit = a.time_limit;
     o.spp = a.spp > 0 ? (uint32_t)a.spp : (a.time_limit > 0.0 ? 0u : 64u);
@@ -291,7 +312,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if ((uint32_t)o.camera >= scene->num_cameras) {
         st = gb_errorf(GB_USAGE, "%s: --camera %d: the scene has %u camera(s)", scene->path, o.camera,
                        scene->num_cameras);
-        goto done;
+        goto setup;
     }
     {
         float aspect = scene->cameras[o.camera].aspect;
@@ -313,28 +334,23 @@ gb_status gb_cmd_render(int argc, char **argv)
         gb_scene_recenter(scene, origin);
     }
     if ((st = gb_tracer_create(scene, &tracer)))
-        goto done;
+        goto setup;
     if (tracer->num_emitters == 0)
         gb_warnf("%s: the scene has no emitter: the image will be black", scene->path);
     if ((st = gb_film_init(&film, o.width, o.height)))
+        goto setup;
+    snprintf(ckpt, sizeof ckpt, "%s.ckpt", a.out_exr);
+    if (a.mode_gbgi && a.g.resume && rank == 0 && access(ckpt, R_OK) != 0)
+        st = gb_errorf(GB_IO, "%s: no checkpoint to resume from", ckpt);
+    else if (!a.mode_gbgi && a.g.resume)
+        st = gb_errorf(GB_USAGE, "--resume needs --mode gbgi (pt renders are not checkpointed)");
+setup:
+    if ((st = gb_dist_agree(st)))
         goto done;
-    gb_render_stats rs = {0};
-    gb_gbgi_stats gs = {0};
-    const char *integrator = a.mode_gbgi ? "gbgi" : "pt";
-    char ckpt[4096];
     if (a.mode_gbgi) {
-        snprintf(ckpt, sizeof ckpt, "%s.ckpt", a.out_exr);
-        a.g.checkpoint = ckpt;
-        if (a.g.resume && access(ckpt, R_OK) != 0) {
-            st = gb_errorf(GB_IO, "%s: no checkpoint to resume from", ckpt);
-            goto done;
-        }
+        a.g.checkpoint = rank == 0 ? ckpt : NULL;
         st = gb_gbgi_render(tracer, &o, &a.g, &film, &rs, &gs);
     } else {
-        if (a.g.resume) {
-            st = gb_errorf(GB_USAGE, "--resume needs --mode gbgi (pt renders are not checkpointed)");
-            goto done;
-        }
         st = gb_pt_render(tracer, &o, &film, &rs);
     }
     /* Interrupted: keep going to write the image of what was finished, then report it. */
@@ -343,6 +359,10 @@ gb_status gb_cmd_render(int argc, char **argv)
         st = GB_OK;
     if (st)
         goto done;
+    if (rank != 0) {
+        st = interrupted;
+        goto done;
+    }
 
     rgb = gb_malloc_array((size_t)o.width * o.height * 3, sizeof(float));
     if (!rgb) {

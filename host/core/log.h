@@ -20,6 +20,10 @@ gb_log_level gb_log_get_level(void);
 /* Redirects log output (default stderr). Tests point it at a memory buffer to check messages. */
 void gb_log_set_stream(FILE *stream);
 
+/* Starts every line with prefix (at most 31 bytes; "" or NULL: none), e.g. "rank 3: " for the
+ * MPI ranks other than 0. */
+void gb_log_set_prefix(const char *prefix);
+
 /* Keeps a copy of the last error message (any level ERROR) for tests: returns "" when none. */
 const char *gb_log_last_error(void);
 void gb_log_clear_last_error(void);

@@ -22,7 +22,8 @@
     X(DEVICE_OOM, "out of device memory")                                    \
     X(TABLE_FULL, "hash table full")                                         \
     X(RANGE, "value outside the supported range")                            \
-    X(INTERRUPTED, "interrupted")
+    X(INTERRUPTED, "interrupted")                                            \
+    X(PEER, "another MPI rank failed")
 
 typedef enum gb_status {
 #define GB_STATUS_ENUM(name, msg) GB_##name,

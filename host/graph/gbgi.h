@@ -44,7 +44,11 @@ typedef struct gb_gbgi_stats {
     uint64_t peak_device_bytes, peak_host_bytes;
     double stage[8];         /* pass1, upload, voxels, edges, csr, transfer, gather, film (seconds) */
     double build_seconds;    /* device selection and kernel builds (reported apart) */
-    char device[128];
+    char device[128];        /* rank 0's */
+    double wait_seconds;     /* rank 0: from the end of its own round to the end of the step's
+                              * slowest (the ranks' agreement on how the step ended) */
+    double reduce_seconds;   /* rank 0: receiving the other ranks' round sums and adding every
+                              * round to the film */
 } gb_gbgi_stats;
 
 enum { GB_STAGE_PASS1, GB_STAGE_UPLOAD, GB_STAGE_VOXELS, GB_STAGE_EDGES, GB_STAGE_CSR, GB_STAGE_TRANSFER,
@@ -66,7 +70,10 @@ float gb_gbgi_ring_z2(uint32_t round_spp, uint64_t total_spp);
  * 2·(64/spp)^(1/6) below, 4 at 1 spp (see round.c). */
 float gb_gbgi_auto_voxel_px(uint64_t spp);
 
-/* Renders with graph-based GI in rounds (DESIGN §1, §7) and adds every round to film. */
+/* Renders with graph-based GI in rounds (DESIGN §1, §7) and adds every round to film. Under
+ * MPI (host/dist/dist.h) every rank calls it: the ranks share the rounds and rank 0's film
+ * gets them all, as one process's would; the other ranks' films stay black. The counts and
+ * peaks in rs and gs are the job's; the stage times are each rank's own. */
 gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_film *film,
                          gb_render_stats *rs, gb_gbgi_stats *gs);
 

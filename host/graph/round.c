@@ -3,6 +3,7 @@
  * budget, each round with its own seed, grid jitter and graph; the film is their spp-weighted
  * sum. */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +15,7 @@
 #include "core/log.h"
 #include "core/progress.h"
 #include "core/signal.h"
+#include "dist/dist.h"
 #include "graph/gbgi.h"
 #include "graph/gbgi_cl.h"
 
@@ -92,8 +94,9 @@ void gb_gbgi_opts_default(gb_gbgi_opts *g)
 }
 
 /* What a checkpoint must carry besides the film so that a resumed render continues with the
- * very rounds the uninterrupted one would have run: round sizes depend on the records per
- * sample measured so far and on any device-memory shrink. */
+ * very rounds the uninterrupted one would have run, whatever the rank count: the film holds
+ * rounds 0 .. round−1, added in round order; the later rounds' sizes follow from the records
+ * per sample that the pilot measured and from any device-memory shrink. */
 typedef struct checkpoint_blob {
     uint32_t magic, round, width, height;
     uint64_t seed, spp;
@@ -102,7 +105,10 @@ typedef struct checkpoint_blob {
     double recs_per_sample;
 } checkpoint_blob;
 
-#define CHECKPOINT_MAGIC 0x67626732u /* "gbg2" */
+/* "gbg3": recs_per_sample is the pilot's measurement, which sizes every later round; "gbg2"
+ * checkpoints held the last round's, by which each next round was sized. */
+#define CHECKPOINT_MAGIC 0x67626733u
+#define CHECKPOINT_MAGIC_V2 0x67626732u
 
 uint32_t gb_gbgi_round_spp(uint32_t left, double bytes_per_spp, uint64_t budget, uint32_t shrink, int even)
 {
@@ -154,32 +160,283 @@ static void grid_init(gb_gbgi_params *grid, const gb_tracer *tr, const gb_render
     }
 }
 
+/* One round of the plan: everything a rank needs to render it. Rank 0 plans, the others
+ * follow (gb_dist_bcast copies it as bytes: the ranks run the same build). */
+typedef struct round_plan {
+    uint32_t round;      /* its index; its seed is gb_mix64(seed·2^64/φ + round + 1) */
+    uint32_t s_base;     /* samples per pixel of the rounds before it (the jitter sequence runs on) */
+    uint32_t spp;
+    uint32_t pilot;      /* 1: the 1-spp pilot that measures the records per sample */
+    float voxel_px;      /* the voxel scale it uses */
+    float voxel_px_next; /* the scale after it (--progressive shrinks it round by round) */
+    float ring_z2;
+    uint32_t pad;
+} round_plan;
+
+/* A step: rounds r[0 .. count) run at once, r[j] on rank j, and go into the film in that order
+ * (their round order). count 0 ends the render with status stop. */
+typedef struct step_header {
+    uint32_t count;
+    uint32_t stop; /* gb_status: GB_OK (all samples, or the time is up) or GB_INTERRUPTED */
+} step_header;
+
+/* What rank 0 keeps between steps: the state after the last round in the film. */
+typedef struct plan_state {
+    uint32_t round, done, total, budget_shrink;
+    float voxel_px;
+    double recs_per_sample; /* the pilot's measurement, or 4 when there was none */
+    uint64_t budget;
+    int any_device;         /* some rank renders on a device: size rounds for its bytes too */
+    double t0, crit_spp;    /* --time: the clock's start, and the spp of the steps' largest rounds */
+    double per_spp;         /* --time: seconds per spp of one rank (elapsed / crit_spp), 0 until measured */
+} plan_state;
+
+/* Bytes a path sample (with its aa − 1 camera-only samples) costs through a round at r records
+ * per path, host or device (whichever is larger). */
+static double bytes_per_sample(uint32_t aa, double r, int device)
+{
+    double host = (double)aa * GB_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_BYTES_PER_QUERY + r * GB_BYTES_PER_RECORD_ROUND;
+    double dev = (double)aa * GB_DEVICE_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_DEVICE_BYTES_PER_QUERY +
+                 r * GB_DEVICE_BYTES_PER_RECORD;
+    return device ? fmax(host, dev) : host;
+}
+
+/* Rank 0: the next step's rounds, up to ranks of them, from the state after the last round
+ * in the film. The plan depends on the options, the budget (the smallest of the ranks'), the
+ * pilot's measurement and any shrink after a device OOM, never on the rank count, so that N
+ * ranks run the rounds one process runs; only --time also follows rank 0's clock. */
+static uint32_t plan_step(const gb_render_opts *o, const gb_gbgi_opts *g, const plan_state *ps, size_t npx,
+                          uint32_t aa, uint32_t ranks, round_plan *r)
+{
+    uint32_t done = ps->done, round = ps->round, m = 0;
+    float voxel_px = ps->voxel_px;
+    double el = gb_time_now() - ps->t0, per_spp = ps->per_spp;
+    while (m < ranks && done < ps->total) {
+        /* Round size: gb_gbgi_round_spp (what the budget holds, at most a working set of
+         * GB_ROUND_TARGET_BYTES; budget_shrink after a device OOM, which only default-sized
+         * rounds retry), or --round-spp. The first round is a 1-spp pilot that measures
+         * the records per sample (DESIGN §7), unless the whole render fits in half the budget
+         * even at 16 records per sample (4× the usual): then the pilot's fixed cost (a round's
+         * launches and transfers) buys nothing. With --time the pilot also measures speed. */
+        /* Records per sample vary from round to round (Russian roulette from --rr-depth makes
+         * path lengths geometric; a 1-spp pilot of a small image measures them to a few per
+         * cent): rounds are sized for 15% more than measured so that they stay in the budget.
+         * Every round after the pilot is sized by the pilot's measurement, so that the plan
+         * is known before the rounds run (ranks run them at once). */
+        int pilot = round == 0 && !g->round_spp;
+        if (pilot && o->time_limit <= 0.0 &&
+            bytes_per_sample(aa, 16.0, ps->any_device) * (double)npx * (double)(ps->total - done) <=
+                0.5 * (double)ps->budget)
+            pilot = 0;
+        uint32_t spp = pilot ? 1u
+                             : (g->round_spp ? g->round_spp
+                                             : gb_gbgi_round_spp(ps->total - done,
+                                                                 bytes_per_sample(aa, 1.15 * ps->recs_per_sample,
+                                                                                  ps->any_device) *
+                                                                     (double)npx,
+                                                                 ps->budget, ps->budget_shrink, o->time_limit <= 0.0));
+        if (spp > ps->total - done) /* an explicit --round-spp larger than what is left */
+            spp = ps->total - done;
+        if (o->time_limit > 0.0 && per_spp > 0.0) {
+            double left = o->time_limit - el;
+            uint32_t t_fit = (uint32_t)fmax(1.0, left / per_spp);
+            if (spp > t_fit)
+                spp = t_fit;
+        }
+        if (!(g->voxel_px > 0.0f) && !g->progressive && ps->total == UINT32_MAX)
+            voxel_px = gb_gbgi_auto_voxel_px(done + spp); /* --time: by the samples so far */
+        round_plan *p = &r[m++];
+        memset(p, 0, sizeof *p);
+        p->round = round;
+        p->s_base = done;
+        p->spp = spp;
+        p->pilot = (uint32_t)pilot;
+        p->voxel_px = voxel_px;
+        p->ring_z2 = g->progressive ? GB_GBGI_RING_Z2 / (float)(round + 1) : gb_gbgi_ring_z2(spp, done + spp);
+        done += spp;
+        round++;
+        if (g->progressive) {
+            /* Progressive photon mapping's radius rule (Hachisuka et al. 2008) with α = 2/3:
+             * h²_{i+1} = h²_i (i + α)/(i + 1). The voxel scale shrinks like i^(-1/6), slowly
+             * enough that samples per voxel still grow and bias falls to zero. */
+            voxel_px *= sqrtf(((float)round - 1.0f + 2.0f / 3.0f) / (float)round);
+        }
+        p->voxel_px_next = voxel_px;
+        if (pilot)
+            break; /* the rounds after it wait for its measurement */
+    }
+    return m;
+}
+
+/* What one round measured, for the stats and the pilot. */
+typedef struct round_result {
+    uint64_t records, queries, samples;
+    uint32_t voxels, edges, nodes, slices;
+} round_result;
+
+/* Renders round p into sums (3 doubles per pixel, the sum over its spp samples, each the mean
+ * of its aa camera samples): pass 1, then the graph stages on the device or the host. */
+static gb_status render_round(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_gbgi_device *dev,
+                              const round_plan *p, gb_records *rows, gb_records *rec, gb_records *qrec,
+                              gb_samples *smp, double *sums, gb_progress *prog, int first, gb_render_stats *rs,
+                              gb_gbgi_stats *gs, round_result *res)
+{
+    const gb_scene *sc = tr->scene;
+    const size_t npx = (size_t)o->width * o->height;
+    const uint32_t aa = g->aa ? g->aa : 1u;
+    uint64_t seed_r = gb_mix64(o->seed * 0x9e3779b97f4a7c15ull + p->round + 1);
+    gb_graph gr = {0};
+    gb_gbgi_params grid;
+    memset(&grid, 0, sizeof grid);
+    memset(res, 0, sizeof *res);
+    double tr0 = gb_time_now(), ta;
+    for (size_t i = 0; i < npx * 3; i++)
+        sums[i] = 0.0;
+    grid_init(&grid, tr, o, p->voxel_px, seed_r);
+    grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u) |
+                 (g->sharp_indirect ? GB_GBGI_SHARP_INDIRECT : 0u) | (g->no_ring ? GB_GBGI_NO_RING : 0u);
+    grid.refine = g->refine;
+    grid.ring_z2 = p->ring_z2;
+    gb_status st = gb_gbgi_pass1(tr, o, g, seed_r, p->s_base, p->spp, rows, dev ? NULL : rec, dev ? NULL : qrec, smp,
+                                 sums, &rs->rays, &rs->nonfinite);
+    ta = gb_time_now();
+    gs->stage[GB_STAGE_PASS1] += ta - tr0;
+    for (int y = 0; y < o->height; y++) {
+        res->records += rows[y].count; /* rec holds them only for the host reference */
+        res->queries += rows[o->height + y].count;
+    }
+    res->samples = smp->count;
+    uint32_t max_slices = o->max_depth > 2 ? (uint32_t)(o->max_depth - 2) : 0u;
+    if (!st && dev) {
+        grid.spp = p->spp * aa; /* samples per pixel: sample j is pixel j / spp */
+        grid.aa = aa;
+        grid.gather_m = g->gather;
+        grid.seed_lo = (uint32_t)seed_r;
+        grid.seed_hi = (uint32_t)(seed_r >> 32);
+        gb_gbgi_round_stats drs;
+        /* A process's first round launches every kernel for the first time: PoCL compiles
+         * each one then (seconds, cold), a GPU driver may too. */
+        if (first)
+            gb_progress_phase(prog, "first round: the kernels compile on first use (cached for later runs)");
+        st = gb_gbgi_device_round(dev, rows, rows + o->height, (uint32_t)o->height, smp, grid, max_slices, sums, &drs);
+        gb_progress_phase(prog, NULL);
+        for (int k = 0; k < GB_STAGE_COUNT; k++)
+            gs->stage[k] += drs.stage[k];
+        rs->nonfinite += drs.nonfinite;
+        res->slices = drs.slices;
+        res->voxels = drs.voxels;
+        res->edges = drs.edges;
+        res->nodes = drs.nodes;
+    } else if (!st) {
+        st = gb_graph_build_host(sc, rec, grid, &gr);
+        double tb = gb_time_now();
+        gs->stage[GB_STAGE_VOXELS] += tb - ta;
+        if (!st)
+            res->slices = gb_graph_transfer_host(&gr, max_slices);
+        double tc = gb_time_now();
+        gs->stage[GB_STAGE_TRANSFER] += tc - tb;
+        if (!st)
+            rs->nonfinite += gb_graph_gather_host(sc, rec, qrec, smp, &gr, grid, g->gather, seed_r, p->spp * aa, aa,
+                                                  g->exact_gather, sums);
+        gs->stage[GB_STAGE_GATHER] += gb_time_now() - tc;
+        res->voxels = gr.num_voxels;
+        res->edges = gr.num_edges;
+        res->nodes = gr.num_nodes;
+    }
+    gb_graph_free(&gr);
+    if (!st && aa > 1u) /* sums hold spp·aa camera samples per pixel: their mean, spp-weighted */
+        for (size_t i = 0; i < npx * 3; i++)
+            sums[i] /= (double)aa;
+    return st;
+}
+
+static gb_status save_checkpoint(const gb_render_opts *o, const gb_gbgi_opts *g, const plan_state *ps,
+                                 const gb_film *film)
+{
+    checkpoint_blob cb;
+    memset(&cb, 0, sizeof cb);
+    cb.magic = CHECKPOINT_MAGIC;
+    cb.round = ps->round;
+    cb.width = (uint32_t)o->width;
+    cb.height = (uint32_t)o->height;
+    cb.seed = o->seed;
+    cb.spp = ps->done;
+    cb.voxel_px = ps->voxel_px;
+    cb.budget_shrink = ps->budget_shrink;
+    cb.recs_per_sample = ps->recs_per_sample;
+    return gb_film_save(film, g->checkpoint, &cb, sizeof cb);
+}
+
+static gb_status load_checkpoint(const gb_render_opts *o, const gb_gbgi_opts *g, plan_state *ps, gb_film *film)
+{
+    checkpoint_blob cb;
+    gb_status st = gb_film_load(film, g->checkpoint, &cb, sizeof cb);
+    if (st)
+        return st;
+    if (cb.magic == CHECKPOINT_MAGIC_V2)
+        return gb_errorf(GB_USAGE,
+                         "%s: checkpoint of an older gbgi, whose rounds after the pilot were sized otherwise: "
+                         "render again without --resume",
+                         g->checkpoint);
+    if (cb.magic != CHECKPOINT_MAGIC || cb.width != (uint32_t)o->width || cb.height != (uint32_t)o->height ||
+        cb.seed != o->seed)
+        return gb_errorf(GB_USAGE, "%s: checkpoint does not belong to this render (size or seed differ)",
+                         g->checkpoint);
+    ps->round = cb.round;
+    ps->done = (uint32_t)cb.spp;
+    ps->voxel_px = cb.voxel_px;
+    ps->budget_shrink = cb.budget_shrink;
+    ps->recs_per_sample = cb.recs_per_sample;
+    gb_infof("gbgi: resuming from %s after round %u (%u spp)", g->checkpoint, ps->round, ps->done);
+    return GB_OK;
+}
+
+/* The round (or size) that the test hook in the variable name gives (UINT32_MAX: not set). */
+static uint32_t hook_round(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v ? (uint32_t)strtoul(v, NULL, 10) : UINT32_MAX;
+}
+
+/* Rounds across ranks (issue 24). Each step, rank 0 plans up to one round per rank and
+ * broadcasts the plan; rank j renders round j of the step; the job agrees on how the step
+ * ended (a fault anywhere stops every rank; an interrupt anywhere stops them after the step);
+ * then rank 0 adds the rounds to the film in round order, its own first and then each other
+ * rank's sums as it receives them, and checkpoints. The film thus gets the additions one
+ * process makes, in its order: the same bytes. A round that ran out of device memory, and
+ * every round after it in the step, is left out; the plan from it on shrinks as one process's
+ * does. One process is the case of one rank: one round a step, no message. */
 gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_gbgi_opts *g, gb_film *film,
                          gb_render_stats *rs, gb_gbgi_stats *gs)
 {
     const gb_scene *sc = tr->scene;
+    const int rank = gb_dist_rank();
+    const uint32_t ranks = (uint32_t)gb_dist_size();
     gb_status st = GB_OK;
-    double t0 = gb_time_now();
     gb_progress prog;
-    gb_progress_init(&prog, "gbgi", o->quiet);
+    gb_progress_init(&prog, "gbgi", o->quiet || rank != 0);
     size_t npx = (size_t)o->width * o->height;
     double *sums = gb_malloc_array(npx * 3, sizeof(double));
     /* Rows 0..H-1: the records of each image row; H..2H-1: its camera-only records (--aa). */
     gb_records *rows = gb_calloc(2 * (size_t)o->height, sizeof(gb_records));
+    round_plan *plan = gb_calloc(ranks, sizeof *plan);
     gb_records rec = {0}, qrec = {0};
     const uint32_t aa = g->aa ? g->aa : 1u;
     gb_samples smp = {0};
-    if (!sums || !rows) {
-        gb_free(sums);
-        gb_free(rows);
-        return gb_errorf(GB_NOMEM, "gbgi: out of host memory for a %dx%d film", o->width, o->height);
-    }
+    gb_gbgi_device *dev = NULL;
+    plan_state ps;
+    memset(&ps, 0, sizeof ps);
     memset(gs, 0, sizeof *gs);
     snprintf(gs->device, sizeof gs->device, "host");
     gs->bytes_per_record = 76; /* host: floats throughout */
-    gb_gbgi_device *dev = NULL;
-    uint32_t done = 0, round = 0;
-    uint64_t budget = g->mem_budget ? g->mem_budget : host_memory_bytes() / 4;
+    uint64_t peak_host = 0, last_slices = 0;
+    int first = 1, rebase = 1;
+    ps.t0 = gb_time_now();
+    if (!sums || !rows || !plan) {
+        st = gb_errorf(GB_NOMEM, "gbgi: out of host memory for a %dx%d film", o->width, o->height);
+        goto setup;
+    }
+    ps.budget = g->mem_budget ? g->mem_budget : host_memory_bytes() / 4;
     double tb0 = gb_time_now();
     if (!g->host_only) {
         const char *spec = g->device ? g->device : getenv("GBGI_DEVICE");
@@ -193,7 +450,7 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
                      "or a GPU driver for the device path)");
             st = GB_OK;
         } else if (st) {
-            goto done;
+            goto setup;
         }
     }
     if (dev) {
@@ -205,206 +462,151 @@ gb_status gb_gbgi_render(const gb_tracer *tr, const gb_render_opts *o, const gb_
         /* Default budget: also at most half the device's memory, and no buffer above its
          * largest allocation (the biggest per-record buffer is 16 bytes a record, the
          * per-sample BSDF 48 bytes a sample; bytes_per_sample below covers both). */
-        if (!g->mem_budget && mem / 2 < budget)
-            budget = mem / 2;
-        if (max_alloc && budget > max_alloc * 2)
-            budget = max_alloc * 2;
+        if (!g->mem_budget && mem / 2 < ps.budget)
+            ps.budget = mem / 2;
+        if (max_alloc && ps.budget > max_alloc * 2)
+            ps.budget = max_alloc * 2;
     }
-    uint32_t total_spp = o->spp ? o->spp : (o->time_limit > 0.0 ? UINT32_MAX : 64u);
-    float voxel_px = g->voxel_px > 0.0f ? g->voxel_px : gb_gbgi_auto_voxel_px(total_spp);
-    /* Bytes a pixel sample costs through a round, host or device (whichever is larger), given
-     * the records per sample: 4 before the 1-spp pilot has measured it. */
-    double recs_per_sample = 4.0;
-    uint32_t budget_shrink = 0; /* after a device OOM: the largest round that is known to fit */
-    if (g->resume && g->checkpoint) {
-        checkpoint_blob cb;
-        if ((st = gb_film_load(film, g->checkpoint, &cb, sizeof cb)))
-            goto done;
-        if (cb.magic != CHECKPOINT_MAGIC || cb.width != (uint32_t)o->width || cb.height != (uint32_t)o->height ||
-            cb.seed != o->seed) {
-            st = gb_errorf(GB_USAGE, "%s: checkpoint does not belong to this render (size or seed differ)",
-                           g->checkpoint);
-            goto done;
-        }
-        round = cb.round;
-        done = (uint32_t)cb.spp;
-        voxel_px = cb.voxel_px;
-        budget_shrink = cb.budget_shrink;
-        recs_per_sample = cb.recs_per_sample;
-        gb_infof("gbgi: resuming from %s after round %u (%u spp)", g->checkpoint, round, done);
+    ps.total = o->spp ? o->spp : (o->time_limit > 0.0 ? UINT32_MAX : 64u);
+    ps.voxel_px = g->voxel_px > 0.0f ? g->voxel_px : gb_gbgi_auto_voxel_px(ps.total);
+    /* 4 records per sample until the pilot has measured them. */
+    ps.recs_per_sample = 4.0;
+    if (rank == 0 && g->resume && g->checkpoint)
+        st = load_checkpoint(o, g, &ps, film);
+setup:
+    /* Every rank plans with the same figures: the smallest budget, and a device's bytes when
+     * any rank has one. */
+    {
+        uint64_t lim[2] = {ps.budget, dev ? 0u : 1u};
+        gb_dist_allreduce_u64(lim, 2, GB_DIST_MIN);
+        ps.budget = lim[0];
+        ps.any_device = lim[1] == 0u;
     }
-    /* Bytes per path sample (with its aa − 1 camera-only samples) at r records per path. */
-#define BYTES_PER_SAMPLE(r)                                                                                  \
-    fmax((double)aa * GB_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_BYTES_PER_QUERY +                      \
-             (r) * GB_BYTES_PER_RECORD_ROUND,                                                                \
-         dev ? (double)aa * GB_DEVICE_BYTES_PER_SAMPLE + (double)(aa - 1u) * GB_DEVICE_BYTES_PER_QUERY +     \
-                   (r) * GB_DEVICE_BYTES_PER_RECORD                                                          \
-             : 0.0)
-    t0 = gb_time_now();
-    double per_spp = 0.0;
-    while (done < total_spp) {
-        if (gb_interrupted()) {
-            /* Rounds are the unit of work: everything finished is in the film and in the
-             * checkpoint, so --resume continues from here. */
-            st = GB_INTERRUPTED;
-            goto done;
+    if ((st = gb_dist_agree(st)))
+        goto done;
+    ps.t0 = gb_time_now();
+    for (;;) {
+        step_header hd = {0, GB_OK};
+        if (rank == 0) {
+            if (st) /* the checkpoint could not be written */
+                hd.stop = st;
+            else if (gb_interrupted())
+                /* Rounds are the unit of work: everything finished is in the film and in the
+                 * checkpoint, so --resume continues from here. */
+                hd.stop = GB_INTERRUPTED;
+            else if (!(o->time_limit > 0.0 && gb_time_now() - ps.t0 >= o->time_limit))
+                hd.count = plan_step(o, g, &ps, npx, aa, ranks, plan);
         }
-        double el = gb_time_now() - t0;
-        if (o->time_limit > 0.0 && el >= o->time_limit)
+        gb_dist_bcast(&hd, sizeof hd);
+        if (hd.count == 0) {
+            if (rank != 0) /* rank 0 logged its fault */
+                st = hd.stop == GB_OK || hd.stop == GB_INTERRUPTED ? (gb_status)hd.stop : GB_PEER;
             break;
-        /* Round size: gb_gbgi_round_spp (what the budget holds, at most a working set of
-         * GB_ROUND_TARGET_BYTES; budget_shrink after a device OOM, which only default-sized
-         * rounds retry), or --round-spp. The first round is a 1-spp pilot that measures
-         * the records per sample (DESIGN §7), unless the whole render fits in half the budget
-         * even at 16 records per sample (4× the usual): then the pilot's fixed cost (a round's
-         * launches and transfers) buys nothing. With --time the pilot also measures speed. */
-        /* Records per sample vary from round to round (Russian roulette from --rr-depth makes
-         * path lengths geometric; a 1-spp pilot of a small image measures them to a few per
-         * cent): rounds are sized for 15% more than measured so that they stay in the budget. */
-        int pilot = round == 0 && !g->round_spp;
-        if (pilot && o->time_limit <= 0.0 &&
-            BYTES_PER_SAMPLE(16.0) * (double)npx * (double)(total_spp - done) <= 0.5 * (double)budget)
-            pilot = 0;
-        uint32_t spp_r = pilot ? 1u
-                               : (g->round_spp ? g->round_spp
-                                               : gb_gbgi_round_spp(total_spp - done,
-                                                                   BYTES_PER_SAMPLE(1.15 * recs_per_sample) * (double)npx,
-                                                                   budget, budget_shrink, o->time_limit <= 0.0));
-        if (spp_r > total_spp - done) /* an explicit --round-spp larger than what is left */
-            spp_r = total_spp - done;
-        if (o->time_limit > 0.0 && per_spp > 0.0) {
-            double left = o->time_limit - el;
-            uint32_t t_fit = (uint32_t)fmax(1.0, left / per_spp);
-            if (spp_r > t_fit)
-                spp_r = t_fit;
         }
-        uint64_t seed_r = gb_mix64(o->seed * 0x9e3779b97f4a7c15ull + round + 1);
-        gb_graph gr = {0};
-        gb_gbgi_params grid;
-        memset(&grid, 0, sizeof grid);
-        double tr0 = gb_time_now(), ta;
-        for (size_t i = 0; i < npx * 3; i++)
-            sums[i] = 0.0;
-        if (!(g->voxel_px > 0.0f) && !g->progressive && total_spp == UINT32_MAX)
-            voxel_px = gb_gbgi_auto_voxel_px(done + spp_r); /* --time: by the samples so far */
-        grid_init(&grid, tr, o, voxel_px, seed_r);
-        grid.flags = (g->exact_gather ? GB_GBGI_EXACT_GATHER : 0u) | (g->box_filter ? GB_GBGI_BOX_FILTER : 0u) |
-                     (g->sharp_indirect ? GB_GBGI_SHARP_INDIRECT : 0u) | (g->no_ring ? GB_GBGI_NO_RING : 0u);
-        grid.refine = g->refine;
-        grid.ring_z2 = g->progressive ? GB_GBGI_RING_Z2 / (float)(round + 1)
-                                      : gb_gbgi_ring_z2(spp_r, done + spp_r);
-        st = gb_gbgi_pass1(tr, o, g, seed_r, done, spp_r, rows, dev ? NULL : &rec, dev ? NULL : &qrec, &smp, sums, &rs->rays,
-                           &rs->nonfinite);
-        ta = gb_time_now();
-        gs->stage[GB_STAGE_PASS1] += ta - tr0;
-        uint64_t nrec = 0; /* this round's records (rec holds them only for the host reference) */
-        for (int y = 0; y < o->height; y++)
-            nrec += rows[y].count;
-        uint32_t max_slices = o->max_depth > 2 ? (uint32_t)(o->max_depth - 2) : 0u;
-        uint32_t slices = 0, nvox = 0, nedge = 0, nnode = 0;
-        if (!st && dev) {
-            grid.spp = spp_r * aa; /* samples per pixel: sample j is pixel j / spp */
-            grid.aa = aa;
-            grid.gather_m = g->gather;
-            grid.seed_lo = (uint32_t)seed_r;
-            grid.seed_hi = (uint32_t)(seed_r >> 32);
-            gb_gbgi_round_stats drs;
-            /* A process's first round launches every kernel for the first time: PoCL compiles
-             * each one then (seconds, cold), a GPU driver may too. */
-            if (round == 0)
-                gb_progress_phase(&prog, "first round: the kernels compile on first use (cached for later runs)");
-            st = gb_gbgi_device_round(dev, rows, rows + o->height, (uint32_t)o->height, &smp, grid, max_slices, sums,
-                                      &drs);
-            gb_progress_phase(&prog, NULL);
-            for (int k = 0; k < GB_STAGE_COUNT; k++)
-                gs->stage[k] += drs.stage[k];
-            slices = drs.slices;
-            rs->nonfinite += drs.nonfinite;
-            nvox = drs.voxels;
-            nedge = drs.edges;
-            nnode = drs.nodes;
-            if (st == GB_DEVICE_OOM && spp_r > 1 && !g->round_spp) {
+        gb_dist_bcast(plan, hd.count * sizeof *plan);
+        const round_plan *mine = (uint32_t)rank < hd.count ? &plan[rank] : NULL;
+        round_result res = {0};
+        uint64_t oom_round = UINT64_MAX;
+        gb_status rst = GB_OK;
+        if (mine) {
+            rst = render_round(tr, o, g, dev, mine, rows, &rec, &qrec, &smp, sums, &prog, first, rs, gs, &res);
+            first = 0;
+            /* Test hook: GBGI_OOM_ABOVE_SPP=s ends every round of more than s spp as a device
+             * out of memory would (a device of that size, on any machine), so that the
+             * shrink can be tested. */
+            if (!rst && mine->spp > hook_round("GBGI_OOM_ABOVE_SPP"))
+                rst = GB_DEVICE_OOM;
+            if (rst == GB_DEVICE_OOM && mine->spp > 1 && !g->round_spp) {
                 /* DESIGN §7: halve the round and try again; nothing of this round is kept. */
-                gb_warnf("gbgi: device out of memory at %u spp per round; retrying with %u", spp_r, spp_r / 2);
-                budget_shrink = spp_r / 2;
-                st = GB_OK;
-                continue;
+                oom_round = mine->round;
+                rst = GB_OK;
             }
-        } else if (!st) {
-            st = gb_graph_build_host(sc, &rec, grid, &gr);
-            double tb = gb_time_now();
-            gs->stage[GB_STAGE_VOXELS] += tb - ta;
-            if (!st)
-                slices = gb_graph_transfer_host(&gr, max_slices);
-            double tc = gb_time_now();
-            gs->stage[GB_STAGE_TRANSFER] += tc - tb;
-            if (!st)
-                rs->nonfinite += gb_graph_gather_host(sc, &rec, &qrec, &smp, &gr, grid, g->gather, seed_r, spp_r * aa, aa,
-                                                      g->exact_gather, sums);
-            gs->stage[GB_STAGE_GATHER] += gb_time_now() - tc;
-            nvox = gr.num_voxels;
-            nedge = gr.num_edges;
-            nnode = gr.num_nodes;
+            /* Test hook: GBGI_KILL_AT_ROUND=k kills the process that renders round k
+             * (SIGKILL, as a node failure or the OOM killer would) once the round is done
+             * and before it reaches the film, so that a lost rank can be tested. */
+            if (mine->round == hook_round("GBGI_KILL_AT_ROUND"))
+                raise(SIGKILL);
         }
+        double tw = gb_time_now();
+        gb_status verdict = gb_dist_agree(rst ? rst : (gb_interrupted() ? GB_INTERRUPTED : GB_OK));
+        if (verdict != GB_OK && verdict != GB_INTERRUPTED) {
+            st = verdict;
+            break;
+        }
+        uint64_t agreed[2] = {oom_round, rs->rays};
+        gb_dist_allreduce_u64(agreed, 1, GB_DIST_MIN);
+        gb_dist_allreduce_u64(agreed + 1, 1, GB_DIST_SUM);
         double td = gb_time_now();
-        if (!st) {
-            if (aa > 1u) /* sums hold spp_r·aa camera samples per pixel: their mean, spp_r-weighted */
-                for (size_t i = 0; i < npx * 3; i++)
-                    sums[i] /= (double)aa;
-            gb_film_add_sums(film, sums, spp_r);
-            gs->records += nrec;
-            gs->voxels += nvox;
-            gs->edges += nedge;
-            gs->nodes += nnode;
-            gs->slices = slices;
-            uint64_t nq = 0;
-            for (int y = 0; y < o->height; y++)
-                nq += rows[o->height + y].count;
-            uint64_t host_bytes = nrec * GB_BYTES_PER_RECORD_ROUND + nq * GB_BYTES_PER_QUERY +
-                                  (uint64_t)smp.count * GB_BYTES_PER_SAMPLE + npx * 3 * sizeof(double) * 2;
-            if (host_bytes > gs->peak_host_bytes)
-                gs->peak_host_bytes = host_bytes;
-            if (smp.count)
-                recs_per_sample = (double)nrec * aa / smp.count; /* per path sample */
+        gs->wait_seconds += td - tw;
+        /* The rounds before the first that ran out of memory go into the film, in order. */
+        uint32_t kept = 0;
+        while (kept < hd.count && plan[kept].round < agreed[0])
+            kept++;
+        for (uint32_t j = 0; j < kept; j++) {
+            if (rank == 0) {
+                if (j > 0)
+                    gb_dist_recv_f64((int)j, (int)(plan[j].round & 0x7fffu), sums, npx * 3);
+                gb_film_add_sums(film, sums, plan[j].spp);
+            } else if ((uint32_t)rank == j) {
+                gb_dist_send_f64(0, (int)(plan[j].round & 0x7fffu), sums, npx * 3);
+            }
         }
-        gb_graph_free(&gr);
-        if (st)
-            goto done;
-        done += spp_r;
-        round++;
-        if (g->progressive) {
-            /* Progressive photon mapping's radius rule (Hachisuka et al. 2008) with α = 2/3:
-             * h²_{i+1} = h²_i (i + α)/(i + 1). The voxel scale shrinks like i^(-1/6), slowly
-             * enough that samples per voxel still grow and bias falls to zero. */
-            voxel_px *= sqrtf(((float)round - 1.0f + 2.0f / 3.0f) / (float)round);
-        }
-        if (g->checkpoint) {
-            checkpoint_blob cb;
-            memset(&cb, 0, sizeof cb);
-            cb.magic = CHECKPOINT_MAGIC;
-            cb.round = round;
-            cb.width = (uint32_t)o->width;
-            cb.height = (uint32_t)o->height;
-            cb.seed = o->seed;
-            cb.spp = done;
-            cb.voxel_px = voxel_px;
-            cb.budget_shrink = budget_shrink;
-            cb.recs_per_sample = recs_per_sample;
-            if ((st = gb_film_save(film, g->checkpoint, &cb, sizeof cb)))
-                goto done;
+        if (mine && mine->round < agreed[0]) {
+            gs->records += res.records;
+            gs->voxels += res.voxels;
+            gs->edges += res.edges;
+            gs->nodes += res.nodes;
+            last_slices = ((uint64_t)(mine->round + 1u) << 32) | res.slices;
+            uint64_t host_bytes = res.records * GB_BYTES_PER_RECORD_ROUND + res.queries * GB_BYTES_PER_QUERY +
+                                  res.samples * GB_BYTES_PER_SAMPLE + npx * 3 * sizeof(double) * 2;
+            if (host_bytes > peak_host)
+                peak_host = host_bytes;
         }
         double te = gb_time_now();
-        gs->stage[GB_STAGE_FILM] += te - td;
-        /* Test hook: GBGI_STOP_AFTER_ROUNDS=k behaves as a SIGINT arriving during round k, so
-         * that interruption and --resume can be tested without racing a signal. */
-        const char *stop = getenv("GBGI_STOP_AFTER_ROUNDS");
-        if (stop && *stop && round >= (uint32_t)strtoul(stop, NULL, 10))
-            gb_interrupt_request(1);
-        per_spp = (te - t0) / (double)(done ? done : 1);
-        if (round == 1) /* the first round's kernel compiles do not predict the rest */
-            gb_progress_rebase(&prog, done);
-        gb_progress_update(&prog, done, o->time_limit > 0.0 ? done + (o->time_limit - (te - t0)) / per_spp : total_spp,
-                           rs->rays, (int)round, 0);
+        gs->reduce_seconds += te - td;
+        if (rank == 0) {
+            uint32_t widest = 0;
+            for (uint32_t j = 0; j < kept; j++)
+                if (plan[j].spp > widest)
+                    widest = plan[j].spp;
+            if (kept && plan[0].pilot && res.samples) /* rank 0 rendered it */
+                ps.recs_per_sample = (double)res.records * aa / (double)res.samples; /* per path sample */
+            if (kept) {
+                ps.round = plan[kept - 1].round + 1u;
+                ps.done = plan[kept - 1].s_base + plan[kept - 1].spp;
+                ps.voxel_px = plan[kept - 1].voxel_px_next;
+            }
+            if (kept < hd.count) {
+                uint32_t spp = plan[kept].spp;
+                gb_warnf("gbgi: device out of memory at %u spp per round; retrying with %u", spp, spp / 2);
+                ps.budget_shrink = spp / 2;
+            }
+            /* The step lasted as long as its largest round: --time measures that. */
+            ps.crit_spp += widest;
+            if (kept && g->checkpoint)
+                st = save_checkpoint(o, g, &ps, film); /* a fault stops the job at the next step */
+            /* Test hook: GBGI_STOP_AFTER_ROUNDS=k behaves as a SIGINT arriving during round k, so
+             * that interruption and --resume can be tested without racing a signal. */
+            uint32_t stop = hook_round("GBGI_STOP_AFTER_ROUNDS");
+            if (stop != UINT32_MAX && ps.round >= stop)
+                gb_interrupt_request(1);
+            double tf = gb_time_now();
+            gs->stage[GB_STAGE_FILM] += tf - td;
+            double el = tf - ps.t0;
+            ps.per_spp = el / (ps.crit_spp > 0.0 ? ps.crit_spp : 1.0);
+            if (rebase && kept) { /* the first round's kernel compiles do not predict the rest */
+                gb_progress_rebase(&prog, ps.done);
+                rebase = 0;
+            }
+            gb_progress_update(&prog, ps.done,
+                               o->time_limit > 0.0 ? ps.done + (double)ranks * (o->time_limit - el) / ps.per_spp
+                                                   : ps.total,
+                               agreed[1], (int)ps.round, 0);
+        }
+        if (verdict == GB_INTERRUPTED) {
+            st = GB_INTERRUPTED;
+            break;
+        }
     }
 done:
     gb_progress_finish(&prog);
@@ -412,12 +614,31 @@ done:
         gs->peak_device_bytes = gb_gbgi_device_peak_bytes(dev);
         gb_gbgi_device_destroy(dev);
     }
-    gs->rounds = round;
-    rs->spp = done;
-    rs->seconds = gb_time_now() - t0;
-    for (int y = 0; y < 2 * o->height; y++)
-        gb_records_free(&rows[y]);
+    {
+        /* The job's figures for rank 0's stats: counts summed, peaks and the last round's
+         * slices from whichever rank has them. */
+        uint64_t sum[6] = {gs->records, gs->voxels, gs->edges, gs->nodes, rs->rays, rs->nonfinite};
+        uint64_t max[3] = {gs->peak_device_bytes, peak_host, last_slices};
+        gb_dist_allreduce_u64(sum, 6, GB_DIST_SUM);
+        gb_dist_allreduce_u64(max, 3, GB_DIST_MAX);
+        gs->records = sum[0];
+        gs->voxels = sum[1];
+        gs->edges = sum[2];
+        gs->nodes = sum[3];
+        rs->rays = sum[4];
+        rs->nonfinite = sum[5];
+        gs->peak_device_bytes = max[0];
+        gs->peak_host_bytes = max[1];
+        gs->slices = (uint32_t)max[2];
+    }
+    gs->rounds = ps.round;
+    rs->spp = ps.done;
+    rs->seconds = gb_time_now() - ps.t0;
+    if (rows)
+        for (int y = 0; y < 2 * o->height; y++)
+            gb_records_free(&rows[y]);
     gb_free(rows);
+    gb_free(plan);
     gb_records_free(&rec);
     gb_records_free(&qrec);
     gb_samples_free(&smp);

@@ -5,6 +5,7 @@
 #include <omp.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "common/rng.h"
 #include "common/sampling.h"
@@ -12,6 +13,7 @@
 #include "core/log.h"
 #include "core/progress.h"
 #include "core/signal.h"
+#include "dist/dist.h"
 #include "trace/camera.h"
 #include "trace/lights.h"
 #include "trace/shade.h"
@@ -223,6 +225,35 @@ static void render_row(const gb_tracer *tr, const gb_render_opts *o, const gb_vi
     }
 }
 
+/* Rank 0 gets the film rows of every other rank (issue 24): rank r renders rows r, r + N,
+ * r + 2N, ... and sends them packed, in that order. */
+static void gather_rows(gb_film *film, int rank, int ranks, double *buf)
+{
+    size_t row = 3 * (size_t)film->width;
+    for (int r = 1; r < ranks; r++) {
+        if (rank != 0 && rank != r)
+            continue;
+        size_t n = 0;
+        for (int y = r; y < film->height; y += ranks)
+            n++;
+        if (rank == r) {
+            for (int y = r, k = 0; y < film->height; y += ranks, k++)
+                memcpy(buf + k * row, film->sum + (size_t)y * row, row * sizeof *buf);
+            gb_dist_send_f64(0, 0, buf, n * row);
+        } else {
+            gb_dist_recv_f64(r, 0, buf, n * row);
+            for (int y = r, k = 0; y < film->height; y += ranks, k++)
+                memcpy(film->sum + (size_t)y * row, buf + k * row, row * sizeof *buf);
+        }
+    }
+}
+
+/* Under MPI (host/dist/dist.h) the ranks share each pass by rows: rank r renders rows r, r + N,
+ * ... A pixel's sums depend on its own samples only, so every pixel gets the additions one
+ * process makes, and the film is the same bytes; passes, whose sizes double, would leave ranks
+ * idle. Rank 0 sizes the passes (--time follows its clock), the job agrees after each whether
+ * it was interrupted anywhere (then every rank drops it), and rank 0's film gets the others'
+ * rows at the end. */
 gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *film, gb_render_stats *stats)
 {
     const gb_scene *sc = tr->scene;
@@ -231,10 +262,16 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
                          sc->num_cameras);
     gb_view view;
     gb_view_init(&view, &sc->cameras[o->camera], o->width, o->height);
+    const int rank = gb_dist_rank(), ranks = gb_dist_size();
+    const int my_rows = o->height > rank ? (o->height - rank + ranks - 1) / ranks : 0;
     size_t npx = (size_t)o->width * (size_t)o->height;
     double *pass = gb_calloc(npx * 3, sizeof(double));
-    if (!pass)
-        return gb_errorf(GB_NOMEM, "pt: out of memory for a %dx%d film", o->width, o->height);
+    gb_status st = gb_dist_agree(pass ? GB_OK : gb_errorf(GB_NOMEM, "pt: out of memory for a %dx%d film", o->width,
+                                                            o->height));
+    if (st) {
+        gb_free(pass);
+        return st;
+    }
     int packets = 1;
     {
         const char *e = getenv("GBGI_NO_PACKETS");
@@ -244,7 +281,7 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
     uint32_t er = gb_emit_rays_for(tr, o, 1u);
     int threads = o->threads > 0 ? o->threads : omp_get_max_threads();
     gb_progress prog;
-    gb_progress_init(&prog, "pt", o->quiet);
+    gb_progress_init(&prog, "pt", o->quiet || rank != 0);
     double t0 = gb_time_now();
     atomic_uint_fast64_t rays_total = 0, nonfinite_total = 0;
     atomic_int rows_done = 0;
@@ -264,12 +301,12 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
                 n = step;
             if (done > 0)
                 step *= 2;
-        } else {
+        } else if (rank == 0) {
             /* Size the pass from the measured speed so it ends near the deadline; at least 1. */
             double el = gb_time_now() - t0;
             if (el >= o->time_limit)
-                break;
-            if (done > 0) {
+                n = 0;
+            if (n && done > 0) {
                 double per = el / done;
                 double fit = (o->time_limit - el) / per;
                 uint32_t want = fit < 1.0 ? 1u : (fit > 1e6 ? 1000000u : (uint32_t)fit);
@@ -278,20 +315,26 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
             if (n > step)
                 n = step;
         }
+        if (o->time_limit > 0.0) {
+            gb_dist_bcast(&n, sizeof n); /* the ranks stop together */
+            if (n == 0)
+                break;
+        }
         uint32_t s0 = done, s1 = done + n;
         for (size_t i = 0; i < npx * 3; i++)
             pass[i] = 0.0;
         atomic_store(&rows_done, 0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-        for (int y = 0; y < o->height; y++) {
+        for (int k = 0; k < my_rows; k++) {
             if (gb_interrupted())
                 continue;
+            int y = rank + k * ranks;
             uint64_t rays = 0, nonfinite = 0;
             render_row(tr, o, &view, y, s0, s1, &pass[(size_t)3 * y * o->width], &rays, &nonfinite, packets, er);
             atomic_fetch_add(&rays_total, rays);
             atomic_fetch_add(&nonfinite_total, nonfinite);
             int r = atomic_fetch_add(&rows_done, 1) + 1;
-            double frac = (double)s0 + (double)n * r / o->height;
+            double frac = (double)s0 + (double)n * r / my_rows;
             double total = o->time_limit > 0.0 ? (o->spp ? o->spp : 0) : (double)o->spp;
             if (o->time_limit > 0.0 && !(total > 0.0)) {
                 double el = gb_time_now() - t0;
@@ -299,7 +342,7 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
             }
             gb_progress_update(&prog, frac, total, atomic_load(&rays_total), 0, 0);
         }
-        if (gb_interrupted()) {
+        if (gb_dist_agree(gb_interrupted() ? GB_INTERRUPTED : GB_OK) == GB_INTERRUPTED) {
             stopped = 1; /* the unfinished pass is dropped: every pixel keeps the same spp */
             break;
         }
@@ -307,10 +350,14 @@ gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *o, gb_film *fi
         done = s1;
     }
     gb_progress_finish(&prog);
+    if (ranks > 1)
+        gather_rows(film, rank, ranks, pass);
     gb_free(pass);
+    uint64_t counts[2] = {atomic_load(&rays_total), atomic_load(&nonfinite_total)};
+    gb_dist_allreduce_u64(counts, 2, GB_DIST_SUM);
     stats->seconds = gb_time_now() - t0;
-    stats->rays = atomic_load(&rays_total);
-    stats->nonfinite = atomic_load(&nonfinite_total);
+    stats->rays = counts[0];
+    stats->nonfinite = counts[1];
     stats->spp = done;
     return stopped ? GB_INTERRUPTED : GB_OK;
 }

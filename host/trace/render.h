@@ -37,7 +37,9 @@ typedef struct gb_render_stats {
 
 /* Unidirectional path tracing with NEE and MIS (power heuristic), Russian roulette from depth 5.
  * Adds its samples to film (which must be width × height). Deterministic: the same options give
- * the same film whatever the thread count. */
+ * the same film whatever the thread count, and under MPI (host/dist/dist.h, every rank calls
+ * it) whatever the rank count: the ranks share each pass by rows, and rank 0's film gets them
+ * all. */
 gb_status gb_pt_render(const gb_tracer *tr, const gb_render_opts *opts, gb_film *film, gb_render_stats *stats);
 
 /* The emission that er − 1 more camera rays of camera sample idx see directly, for the pixels

@@ -9,5 +9,6 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config clang libclang-rt-14-dev \
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo \
-  libembree-dev libopenexr-dev libtinygltf-dev libstb-dev libcmocka-dev >/dev/null
+  libembree-dev libopenexr-dev libtinygltf-dev libstb-dev libcmocka-dev \
+  openmpi-bin libopenmpi-dev >/dev/null
 echo "gbgi: dependencies installed"

@@ -1,10 +1,33 @@
 /* SPDX-License-Identifier: MIT */
-/* What every process group shares, MPI or not: the default thread count of a rank. */
+/* What every process group shares, MPI or not: how a launcher is recognised, and the default
+ * thread count of a rank. */
 #include "dist/dist.h"
 
 #include <omp.h>
 #include <stdlib.h>
 #include <unistd.h>
+
+/* The variables that MPI launchers give the processes they start: Open MPI's mpirun
+ * (OMPI_COMM_WORLD_SIZE), PMI-1/2 launchers (PMI_SIZE: MPICH's hydra, srun --mpi=pmi2), PMIx
+ * launchers (PMIX_RANK: srun --mpi=pmix, prterun; no size), and srun itself
+ * (SLURM_STEP_NUM_TASKS, which only a job step of srun has). */
+int gb_dist_launched(int *tasks)
+{
+    static const char *const sizes[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"};
+    int launched = 0;
+    *tasks = 0;
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        const char *v = getenv(sizes[i]);
+        int n = v && *v ? atoi(v) : 0;
+        if (n > *tasks)
+            *tasks = n;
+        /* srun also starts plain programs: only a step of several tasks needs MPI. */
+        if (n > 0 && (i < 2 || n > 1))
+            launched = 1;
+    }
+    const char *pmix = getenv("PMIX_RANK");
+    return launched || (pmix && *pmix);
+}
 
 int gb_dist_default_threads(void)
 {

@@ -21,10 +21,16 @@
  * launcher, srun); otherwise, or without GB_MPI, it is one process of rank 0 and touches no MPI
  * library. GB_USAGE when srun started several tasks that MPI does not see as one job (srun
  * without an MPI plugin gives N independent renders of one file; the message says
- * --mpi=pmix). With several ranks on a node it sets POCL_MAX_PTHREAD_COUNT (unless set) to
+ * --mpi=pmix), and without GB_MPI when a launcher started several processes (each would
+ * render the whole image into the same file). With several ranks on a node it sets POCL_MAX_PTHREAD_COUNT (unless set) to
  * gb_dist_default_threads(), before any OpenCL call. Call once, from main(), before any other
  * gb_dist_ function. */
 gb_status gb_dist_init(int *argc, char ***argv);
+
+/* 1 when an MPI launcher started this process (the variables that mpirun, mpiexec, PMI and
+ * PMIx launchers, or srun with several tasks set); *tasks is the number of processes it says
+ * it started, 0 when it does not say. For the two implementations of gb_dist_init. */
+int gb_dist_launched(int *tasks);
 
 /* Leaves the job (MPI_Finalize); nothing for one process. */
 void gb_dist_finalize(void);

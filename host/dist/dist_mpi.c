@@ -17,25 +17,10 @@ static int g_active; /* MPI_Init was called here */
 static int g_rank, g_size = 1, g_local_rank, g_local_size = 1;
 static char g_node[MPI_MAX_PROCESSOR_NAME + 1];
 
-/* The variables that MPI launchers give the processes they start: Open MPI's mpirun
- * (OMPI_COMM_WORLD_SIZE), PMIx launchers (PMIX_RANK: srun --mpi=pmix, prterun), PMI-1/2
- * launchers (PMI_RANK: MPICH's hydra, srun --mpi=pmi2), and srun itself (SLURM_STEP_NUM_TASKS,
- * which only a job step of srun has). */
-static int launched_by_mpi(void)
-{
-    static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"};
-    for (size_t i = 0; i < sizeof vars / sizeof vars[0]; i++) {
-        const char *v = getenv(vars[i]);
-        if (v && *v)
-            return 1;
-    }
-    const char *tasks = getenv("SLURM_STEP_NUM_TASKS");
-    return tasks && atoi(tasks) > 1;
-}
-
 gb_status gb_dist_init(int *argc, char ***argv)
 {
-    if (!launched_by_mpi())
+    int tasks = 0;
+    if (!gb_dist_launched(&tasks))
         return GB_OK;
     int provided = 0;
     /* Only the main thread calls MPI; OpenMP and PoCL threads never do. */
@@ -62,11 +47,11 @@ gb_status gb_dist_init(int *argc, char ***argv)
     if (provided < MPI_THREAD_FUNNELED)
         gb_warnf("MPI gives thread level %d, below MPI_THREAD_FUNNELED: OpenMP threads may not be safe beside it",
                  provided);
-    const char *tasks = getenv("SLURM_STEP_NUM_TASKS");
-    if (g_size == 1 && tasks && atoi(tasks) > 1)
+    if (g_size == 1 && tasks > 1)
         return gb_errorf(GB_USAGE,
-                         "srun started %s tasks but MPI sees each as a job of its own (each would render the "
-                         "whole image into the same file): run srun --mpi=pmix (see `srun --mpi=list`)",
+                         "the launcher started %d processes but MPI sees each as a job of its own (each would "
+                         "render the whole image into the same file): under srun use --mpi=pmix (see `srun "
+                         "--mpi=list`)",
                          tasks);
     if (g_local_size > 1 && !getenv("POCL_MAX_PTHREAD_COUNT")) {
         /* PoCL starts a worker per processor in each process; ranks that share a node share

@@ -7,12 +7,21 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/log.h"
+
 static char g_node[256];
 
 gb_status gb_dist_init(int *argc, char ***argv)
 {
     (void)argc;
     (void)argv;
+    int tasks = 0;
+    if (gb_dist_launched(&tasks) && tasks > 1)
+        return gb_errorf(GB_USAGE,
+                         "an MPI launcher started %d processes, but this gbgi was built without MPI: each would "
+                         "render the whole image into the same file (build with MPI, -DGB_MPI=ON, or run one "
+                         "process)",
+                         tasks);
     return GB_OK;
 }
 

@@ -239,9 +239,10 @@ static int mpi_run_and_signal(const char *args, const char *ckpt, const char *si
  * the job ends without an image, and the checkpoint holds only the rounds every rank finished
  * (rounds 0 and 1 of 4 spp, the first step); --resume with one process, or with two ranks
  * after another such death, gives the uninterrupted bytes. Then real signals at a moment the
- * test does not choose: SIGKILL to one rank, SIGTERM to the launcher (a Ctrl-C to the job);
- * the checkpoint left loads and a render resumed from it to 8 spp more is the one-process
- * render of that many spp. */
+ * test does not choose: SIGKILL to one rank, SIGTERM to the launcher (a Ctrl-C to the job:
+ * mpirun kills the ranks a second later), SIGUSR2 to the launcher (the graceful stop); the
+ * checkpoint left loads and a render resumed from it to 8 spp more is the one-process render
+ * of that many spp. */
 static void test_mpi_killed_rank_resumes_to_the_same_bytes(void **state)
 {
     (void)state;
@@ -270,18 +271,28 @@ static void test_mpi_killed_rank_resumes_to_the_same_bytes(void **state)
     /* Real signals. The voxel scale is given, so that renders of other spp use the same. */
     static const struct {
         const char *sig;
-        int rank;
-    } cases[] = {{"KILL", 1}, {"TERM", 0}};
+        int rank, graceful;
+    } cases[] = {{"KILL", 1, 0}, {"TERM", 0, 0}, {"USR2", 0, 1}};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         const char *base = "render " SCENE " --width 48 --height 48 --round-spp 4 --voxel-px 2 --seed 4 --quiet";
         unlink(path_of("s.exr.ckpt"));
+        unlink(path_of("s.exr"));
         snprintf(cmd, sizeof cmd, "%s --spp 4000 -o s.exr", base);
         int code = mpi_run_and_signal(cmd, "s.exr.ckpt", cases[c].sig, cases[c].rank);
-        assert_int_not_equal(code, 0);
         uint64_t spp = checkpoint_spp("s.exr.ckpt");
         printf("SIG%s to %s: exit %d, checkpoint at %llu spp\n", cases[c].sig, cases[c].rank ? "a rank" : "mpiexec",
                code, (unsigned long long)spp);
         assert_true(spp >= 8 && spp < 4000 && spp % 8 == 0); /* whole steps of two 4-spp rounds */
+        if (cases[c].graceful) {
+            /* mpirun forwards SIGUSR2 to every rank: they finish the step, and rank 0 writes
+             * the image of what the checkpoint holds and exits 3 (interrupted). */
+            assert_int_equal(code, 3);
+            gb_exr_attr_value v;
+            assert_int_equal(gb_exr_read_attr(path_of("s.exr"), "gbgi:spp", &v), GB_OK);
+            assert_int_equal((uint64_t)v.i, spp);
+        } else {
+            assert_int_not_equal(code, 0);
+        }
         snprintf(cmd, sizeof cmd, "%s --spp %llu -o s.exr --resume", base, (unsigned long long)spp + 8);
         assert_int_equal(mpi_run(2, cmd, NULL), 0);
         snprintf(cmd, sizeof cmd, "%s --spp %llu -o s1.exr", base, (unsigned long long)spp + 8);

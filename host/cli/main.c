@@ -20,7 +20,8 @@ static const char help_text[] =
     "  gbgi bench converge SCENE --reference REF.exr [...]     error against time, pt vs gbgi\n"
     "  gbgi --help | --version\n"
     "exit codes: 0 success, 1 runtime error, 2 usage error,\n"
-    "            3 interrupted (SIGINT/SIGTERM: the image so far and the checkpoint are written)\n";
+    "            3 interrupted (SIGINT/SIGTERM, under mpirun SIGUSR2 to mpirun: the image so far\n"
+    "              and the checkpoint are written)\n";
 
 static int exit_code(gb_status st)
 {
@@ -68,7 +69,7 @@ int main(int argc, char **argv)
 {
     gb_fault_init();
     /* Under mpirun or srun the process joins the job first (its rank decides what it prints),
-     * then takes SIGINT/SIGTERM, which the launchers forward to every rank. */
+     * then takes SIGINT/SIGTERM/SIGUSR2, which the launchers forward to every rank. */
     gb_status st = gb_dist_init(&argc, &argv);
     gb_interrupt_install();
     int rc = st ? exit_code(st) : run_command(argc, argv);

@@ -27,6 +27,11 @@ void gb_interrupt_install(void)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    /* Open MPI's mpirun forwards SIGUSR2 to every rank (4.1.4 here: not SIGUSR1, which its
+     * documentation lists too), while SIGINT and SIGTERM to it kill the ranks a second after
+     * it forwards SIGTERM: SIGUSR2 is how a job under mpirun stops after its current round
+     * with the image written. */
+    sigaction(SIGUSR2, &sa, NULL);
 }
 
 int gb_interrupted(void) { return g_flag != 0; }

@@ -51,13 +51,18 @@ static const char *mpi_missing(void)
     return NULL;
 }
 
+/* How the launcher is started: the asan preset's LeakSanitizer unwinds the ranks' allocations
+ * the slow, complete way, so that Open MPI's leaks at exit reach its libraries, which
+ * tests/lsan.supp names (its fast unwinder stops in frames without frame pointers). */
+#define LAUNCH "env ASAN_OPTIONS=\"$ASAN_OPTIONS:fast_unwind_on_malloc=0\" %s"
+
 /* Runs "LAUNCHER -n NP gbgi ARGS" in the test folder with stdout and stderr to OUT; returns
  * its exit code (-1 when it did not exit normally). A stuck job is a failure, not a hang. */
 static int mpi_run(int np, const char *args, const char *out)
 {
     char cmd[4096];
-    snprintf(cmd, sizeof cmd, "cd %s && timeout -k 10 300 %s -n %d %s %s > %s 2>&1", gb_test_dir, getenv("GBGI_MPIEXEC"),
-             np, gb_test_binary(), args, out ? out : "/dev/null");
+    snprintf(cmd, sizeof cmd, "cd %s && timeout -k 10 300 " LAUNCH " -n %d %s %s > %s 2>&1", gb_test_dir,
+             getenv("GBGI_MPIEXEC"), np, gb_test_binary(), args, out ? out : "/dev/null");
     int rc = system(cmd);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -216,7 +221,7 @@ static int mpi_run_and_signal(const char *args, const char *ckpt, const char *si
     FILE *f = fopen(path_of("signal.sh"), "w");
     assert_non_null(f);
     fprintf(f, "cd '%s' || exit 1\n", gb_test_dir);
-    fprintf(f, "%s -n 2 %s %s > sig.txt 2>&1 &\npid=$!\n", getenv("GBGI_MPIEXEC"), gb_test_binary(), args);
+    fprintf(f, LAUNCH " -n 2 %s %s > sig.txt 2>&1 &\npid=$!\n", getenv("GBGI_MPIEXEC"), gb_test_binary(), args);
     fprintf(f, "for i in $(seq 600); do [ -f %s ] && break; sleep 0.1; done\nsleep 1\n", ckpt);
     if (rank_kill)
         fprintf(f, "target=$(awk -v p=$pid '{ sub(/.*\\) /, \"\"); if ($2 == p) { split(FILENAME, a, \"/\"); "

@@ -135,51 +135,52 @@ static void assert_lacks(const char *file, const char *text)
 
 #define SCENE GB_SOURCE_DIR "/scenes/suite/bleeding.gltf"
 
+/* Renders ARGS in one process (NAME1.exr and .json) and with 2 ranks (NAME2.exr, .json and
+ * the log NAME2.txt): both succeed with the same pixels, for gbgi (ckpt) the same film sums
+ * too (the checkpoint after the last round, the same bytes), and "ranks": 2 in the second's
+ * stats proves one job of two ranks rendered it (two independent renders would also agree). */
+static void render_one_and_two(const char *args, const char *name, int ckpt)
+{
+    char cmd[1024], a[64], b[64];
+    snprintf(cmd, sizeof cmd, "%s -o %s1.exr --stats %s1.json", args, name, name);
+    assert_int_equal(run(cmd, NULL), 0);
+    snprintf(cmd, sizeof cmd, "%s -o %s2.exr --stats %s2.json", args, name, name);
+    snprintf(a, sizeof a, "%s2.txt", name);
+    assert_int_equal(mpi_run(2, cmd, a), 0);
+    snprintf(a, sizeof a, "%s1.exr", name);
+    snprintf(b, sizeof b, "%s2.exr", name);
+    assert_same_pixels(a, b);
+    if (ckpt) {
+        snprintf(a, sizeof a, "%s1.exr.ckpt", name);
+        snprintf(b, sizeof b, "%s2.exr.ckpt", name);
+        assert_true(same_bytes(a, b));
+    }
+    snprintf(b, sizeof b, "%s2.json", name);
+    assert_contains(b, "\"ranks\": 2,");
+}
+
 /* pt shares each pass by rows: 2 ranks give one process's pixels bit for bit. An odd height
- * gives the ranks different row counts. "ranks": 2 in the stats proves one job of two ranks
- * rendered it (two independent renders would also agree). */
+ * gives the ranks different row counts. */
 static void test_mpi_pt_two_ranks_are_one_process(void **state)
 {
     (void)state;
     MPI_READY();
-    const char *args = "render " SCENE " --mode pt --width 64 --height 61 --spp 13 --quiet";
-    char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s -o pt1.exr", args);
-    assert_int_equal(run(cmd, NULL), 0);
-    snprintf(cmd, sizeof cmd, "%s -o pt2.exr --stats pt2.json", args);
-    assert_int_equal(mpi_run(2, cmd, "pt2.txt"), 0);
-    assert_same_pixels("pt1.exr", "pt2.exr");
-    assert_contains("pt2.json", "\"ranks\": 2,");
+    render_one_and_two("render " SCENE " --mode pt --width 64 --height 61 --spp 13 --quiet", "pt", 0);
     assert_contains("pt2.json", "\"spp\": 13,");
     assert_true(gb_test_no_tmp_files());
 }
 
-/* gbgi shares the rounds: 2 ranks give one process's film, whose sums (the checkpoint after
- * the last round) are the same bytes, with an explicit --round-spp (6 rounds in 3 steps) and
- * with the default plan (a 1-spp pilot alone, then budget-sized rounds of 4, 4, 4, 3 two at a
- * time: the rounds after the pilot are sized by its measurement on every rank count). */
+/* gbgi shares the rounds: 2 ranks give one process's film with an explicit --round-spp (6
+ * rounds in 3 steps) and with the default plan (a 1-spp pilot alone, then budget-sized rounds
+ * of 4, 4, 4, 3 two at a time: the rounds after the pilot are sized by its measurement on
+ * every rank count). */
 static void test_mpi_gbgi_two_ranks_are_one_process(void **state)
 {
     (void)state;
     MPI_READY();
-    const char *fixed = "render " SCENE " --width 64 --height 64 --spp 24 --round-spp 4 --quiet";
-    char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s -o g1.exr", fixed);
-    assert_int_equal(run(cmd, NULL), 0);
-    snprintf(cmd, sizeof cmd, "%s -o g2.exr --stats g2.json", fixed);
-    assert_int_equal(mpi_run(2, cmd, "g2.txt"), 0);
-    assert_same_pixels("g1.exr", "g2.exr");
-    assert_true(same_bytes("g1.exr.ckpt", "g2.exr.ckpt"));
-    assert_contains("g2.json", "\"ranks\": 2,");
+    render_one_and_two("render " SCENE " --width 64 --height 64 --spp 24 --round-spp 4 --quiet", "g", 1);
     assert_contains("g2.json", "\"rounds\": 6,");
-
-    const char *plan = "render " SCENE " --width 48 --height 48 --spp 16 --mem-budget 8M --quiet";
-    snprintf(cmd, sizeof cmd, "%s -o d1.exr --stats d1.json", plan);
-    assert_int_equal(run(cmd, NULL), 0);
-    snprintf(cmd, sizeof cmd, "%s -o d2.exr --stats d2.json", plan);
-    assert_int_equal(mpi_run(2, cmd, NULL), 0);
-    assert_same_pixels("d1.exr", "d2.exr");
-    assert_true(same_bytes("d1.exr.ckpt", "d2.exr.ckpt"));
+    render_one_and_two("render " SCENE " --width 48 --height 48 --spp 16 --mem-budget 8M --quiet", "d", 1);
     assert_contains("d1.json", "\"rounds\": 5,");
     assert_contains("d2.json", "\"rounds\": 5,");
     assert_true(gb_test_no_tmp_files());
@@ -193,21 +194,16 @@ static void test_mpi_device_oom_shrinks_as_one_process(void **state)
 {
     (void)state;
     MPI_READY();
-    const char *plan = "render " SCENE " --width 48 --height 48 --spp 16 --mem-budget 8M";
+    const char *plan = "render " SCENE " --width 48 --height 48 --spp 16 --mem-budget 8M --quiet";
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s --quiet -o free.exr", plan);
+    snprintf(cmd, sizeof cmd, "%s -o free.exr", plan);
     assert_int_equal(run(cmd, NULL), 0);
     setenv("GBGI_OOM_ABOVE_SPP", "3", 1);
-    snprintf(cmd, sizeof cmd, "%s --quiet -o o1.exr --stats o1.json", plan);
-    assert_int_equal(run(cmd, NULL), 0);
-    snprintf(cmd, sizeof cmd, "%s -o o2.exr --stats o2.json", plan);
-    assert_int_equal(mpi_run(2, cmd, "o2.txt"), 0);
+    render_one_and_two(plan, "o", 1);
     unsetenv("GBGI_OOM_ABOVE_SPP");
     assert_contains("o2.txt", "device out of memory at 4 spp per round; retrying with 2");
     assert_contains("o1.json", "\"rounds\": 9,");
     assert_contains("o2.json", "\"rounds\": 9,");
-    assert_true(same_bytes("o1.exr.ckpt", "o2.exr.ckpt"));
-    assert_same_pixels("o1.exr", "o2.exr");
     assert_false(same_bytes("free.exr.ckpt", "o1.exr.ckpt"));
 }
 

@@ -175,15 +175,21 @@ static int parse_pd(const char *spec, unsigned *p, unsigned *d)
     return 1;
 }
 
+/* spec when it is set, else GBGI_DEVICE when that is, else NULL. */
+static const char *spec_or_env(const char *spec)
+{
+    if (spec && *spec)
+        return spec;
+    const char *env = getenv("GBGI_DEVICE");
+    return env && *env ? env : NULL;
+}
+
 gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_device_id *device,
                             gb_cl_device_info *info)
 {
     cl_platform_id plats[MAX_PLATFORMS];
     cl_uint np = 0;
-    if (!spec || !*spec) {
-        const char *env = getenv("GBGI_DEVICE");
-        spec = env && *env ? env : NULL;
-    }
+    spec = spec_or_env(spec);
     gb_status st = get_platforms(plats, &np);
     if (st != GB_OK)
         return st;
@@ -240,10 +246,7 @@ gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_devic
 
 gb_status gb_cl_device_rank_spec(const char *spec, unsigned local_rank, char *out, size_t size)
 {
-    if (!spec || !*spec) {
-        const char *env = getenv("GBGI_DEVICE");
-        spec = env && *env ? env : NULL;
-    }
+    spec = spec_or_env(spec);
     snprintf(out, size, "%s", spec ? spec : "");
     if (spec)
         return GB_OK;
@@ -255,32 +258,26 @@ gb_status gb_cl_device_rank_spec(const char *spec, unsigned local_rank, char *ou
         return GB_OK;
     if (np > MAX_PLATFORMS)
         np = MAX_PLATFORMS;
+    /* The GPUs in `gbgi devices` order, as P:D pairs; then number local_rank mod their count. */
+    unsigned gpu_p[MAX_PLATFORMS * MAX_DEVICES], gpu_d[MAX_PLATFORMS * MAX_DEVICES], gpus = 0;
     gb_status st = GB_OK;
-    /* Two passes: count the GPUs, then take number local_rank mod count. */
-    unsigned want = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        unsigned k = 0;
-        for (cl_uint p = 0; p < np; p++) {
-            cl_device_id devs[MAX_DEVICES];
-            cl_uint nd = 0;
-            if ((st = get_devices(plats[p], devs, &nd)) != GB_OK)
-                return st;
-            for (cl_uint d = 0; d < nd; d++) {
-                cl_device_type type = 0;
-                GB_CL_TRY(clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof type, &type, NULL), st, fail);
-                if (!(type & CL_DEVICE_TYPE_GPU))
-                    continue;
-                if (pass == 1 && k == want) {
-                    snprintf(out, size, "%u:%u", p, d);
-                    return GB_OK;
-                }
-                k++;
+    for (cl_uint p = 0; p < np; p++) {
+        cl_device_id devs[MAX_DEVICES];
+        cl_uint nd = 0;
+        if ((st = get_devices(plats[p], devs, &nd)) != GB_OK)
+            return st;
+        for (cl_uint d = 0; d < nd; d++) {
+            cl_device_type type = 0;
+            GB_CL_TRY(clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof type, &type, NULL), st, fail);
+            if (type & CL_DEVICE_TYPE_GPU) {
+                gpu_p[gpus] = p;
+                gpu_d[gpus++] = d;
             }
         }
-        if (k == 0)
-            return GB_OK; /* no GPU: the default device, shared (PoCL has one CPU device) */
-        want = local_rank % k;
     }
+    /* No GPU: the default device, shared (PoCL has one CPU device). */
+    if (gpus)
+        snprintf(out, size, "%u:%u", gpu_p[local_rank % gpus], gpu_d[local_rank % gpus]);
     return GB_OK;
 fail:
     return st;

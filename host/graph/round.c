@@ -499,8 +499,9 @@ setup:
         }
         gb_dist_bcast(&hd, sizeof hd);
         if (hd.count == 0) {
-            if (rank != 0) /* rank 0 logged its fault */
-                st = hd.stop == GB_OK || hd.stop == GB_INTERRUPTED ? (gb_status)hd.stop : GB_PEER;
+            st = (gb_status)hd.stop;
+            if (rank != 0 && st != GB_OK && st != GB_INTERRUPTED)
+                st = GB_PEER; /* rank 0's fault, which it logged */
             break;
         }
         gb_dist_bcast(plan, hd.count * sizeof *plan);

@@ -49,10 +49,16 @@ static int run_command(int argc, char **argv)
     }
     if (!strcmp(cmd, "render"))
         return exit_code(gb_cmd_render(argc - 1, argv + 1));
-    if (!strcmp(cmd, "compare"))
-        return exit_code(gb_cmd_compare(argc - 1, argv + 1));
     if (!strcmp(cmd, "devices"))
         return exit_code(gb_cmd_devices(argc - 1, argv + 1));
+    if (gb_dist_size() > 1 && (!strcmp(cmd, "compare") || !strcmp(cmd, "bench"))) {
+        /* Every rank would run it whole and write the same files. */
+        fprintf(stderr, "gbgi: '%s' runs in one process; under mpirun or srun only render and devices share "
+                        "the ranks\n", cmd);
+        return 2;
+    }
+    if (!strcmp(cmd, "compare"))
+        return exit_code(gb_cmd_compare(argc - 1, argv + 1));
     if (!strcmp(cmd, "bench")) {
         if (argc >= 3 && !strcmp(argv[2], "kernels"))
             return exit_code(gb_cmd_bench_kernels(argc - 2, argv + 2));

@@ -50,11 +50,13 @@ gb_status gb_cmd_devices(int argc, char **argv)
     char mine[LINE];
     rank_line(mine, sizeof mine);
     char *all = rank == 0 ? gb_malloc_array((size_t)ranks, LINE) : NULL;
-    char dummy[LINE];
-    gb_dist_gather(mine, LINE, all ? all : dummy);
+    gb_status ok = gb_dist_agree(rank == 0 && !all ? gb_errorf(GB_NOMEM, "devices: out of host memory for %d ranks",
+                                                                  ranks)
+                                                      : GB_OK);
+    if (ok)
+        return ok;
+    gb_dist_gather(mine, LINE, all);
     if (rank == 0) {
-        if (!all)
-            return gb_errorf(GB_NOMEM, "devices: out of host memory for %d ranks", ranks);
         printf("# %d MPI ranks: the device each renders on (--device or GBGI_DEVICE overrides)\n", ranks);
         for (int r = 0; r < ranks; r++)
             printf("%s\n", all + (size_t)r * LINE);

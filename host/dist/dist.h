@@ -18,13 +18,13 @@
  * last checkpoint stays as it was (round.c writes it whole or not at all). */
 
 /* Joins the job when an MPI launcher started this process (Open MPI's mpirun, a PMI or PMIx
- * launcher, srun); otherwise, or without GB_MPI, it is one process of rank 0 and touches no MPI
- * library. GB_USAGE when srun started several tasks that MPI does not see as one job (srun
- * without an MPI plugin gives N independent renders of one file; the message says
- * --mpi=pmix), and without GB_MPI when a launcher started several processes (each would
- * render the whole image into the same file). With several ranks on a node it sets POCL_MAX_PTHREAD_COUNT (unless set) to
- * gb_dist_default_threads(), before any OpenCL call. Call once, from main(), before any other
- * gb_dist_ function. */
+ * launcher, srun); otherwise, or without GB_MPI, it is one process of rank 0 and touches no
+ * MPI library. GB_USAGE when a launcher started several processes that MPI does not see as
+ * one job (srun without an MPI plugin: the message says --mpi=pmix), or that a build without
+ * GB_MPI cannot join (each would render the whole image into the same file). With several
+ * ranks on a node it sets POCL_MAX_PTHREAD_COUNT (unless set) to gb_dist_default_threads(),
+ * before any OpenCL call. Non-zero ranks then log errors only, as "rank R: error: ...". Call
+ * once, from main(), before any other gb_dist_ function. */
 gb_status gb_dist_init(int *argc, char ***argv);
 
 /* 1 when an MPI launcher started this process (the variables that mpirun, mpiexec, PMI and
@@ -60,7 +60,6 @@ typedef enum gb_dist_op { GB_DIST_MIN, GB_DIST_MAX, GB_DIST_SUM } gb_dist_op;
 
 /* Collective: v[0..n) becomes, on every rank, the element-wise op over all ranks' v. */
 void gb_dist_allreduce_u64(uint64_t *v, int n, gb_dist_op op);
-void gb_dist_allreduce_f64(double *v, int n, gb_dist_op op);
 
 /* Point to point: n doubles from this rank to rank dst, received whole by rank src's matching
  * call (same tag, same n). Blocking. tag in [0, 32767] (the least MPI_TAG_UB MPI allows); n

@@ -123,12 +123,6 @@ void gb_dist_allreduce_u64(uint64_t *v, int n, gb_dist_op op)
         MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_UINT64_T, op_of(op), MPI_COMM_WORLD);
 }
 
-void gb_dist_allreduce_f64(double *v, int n, gb_dist_op op)
-{
-    if (g_size > 1)
-        MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, op_of(op), MPI_COMM_WORLD);
-}
-
 void gb_dist_send_f64(int dst, int tag, const double *buf, size_t n)
 {
     MPI_Send(buf, count_of(n), MPI_DOUBLE, dst, tag, MPI_COMM_WORLD);

@@ -55,13 +55,6 @@ void gb_dist_allreduce_u64(uint64_t *v, int n, gb_dist_op op)
     (void)op;
 }
 
-void gb_dist_allreduce_f64(double *v, int n, gb_dist_op op)
-{
-    (void)v;
-    (void)n;
-    (void)op;
-}
-
 /* One process has no peer to send to or receive from: the renderers only call these with
  * another rank, which does not exist here. */
 void gb_dist_send_f64(int dst, int tag, const double *buf, size_t n)

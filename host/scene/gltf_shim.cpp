@@ -15,9 +15,23 @@
 // The default material (for primitives without one) is a white-ish dielectric like Blender's
 // and pbrt's defaults: baseColor 0.8, metallic 0, roughness 1, specular 1, ior 1.5.
 //
+// KHR_lights_punctual intensity is read in the spec's photometric units, point and spot in
+// candela and directional in lux, and divided by 683 lm/W (GB_LUMENS_PER_WATT, as Blender's
+// importer and exporter do) into W/sr and W/m² (DESIGN §2). A file written in W/sr says so with
+// scenes[scene].extras.light_units = "radiometric"; gb_scene_opts.light_units (gbgi render
+// --light-units) overrides the file.
+//
 // Validation (every error is GB_GLTF and logged once as "<file>: <object> <index>: <what>"):
-// - before tinygltf (precheck.c): GLB magic/version 2/length <= file size/chunk 0 = JSON and
-//   chunk 1 = BIN inside the file; JSON nesting <= 64 outside strings; at least 4 bytes;
+// - before tinygltf (precheck.c): GLB magic/version 2/length = file size/chunk 0 = JSON and
+//   chunk 1 = BIN inside the file (an unpadded JSON chunk: a warning); JSON nesting <= 64
+//   outside strings; at least 4 bytes;
+// - on the raw JSON (raw_json.c): every integer of the schema (indices, enums, offsets,
+//   lengths, counts) a non-negative integer tinygltf stores without wrapping (an index past
+//   2^31, an offset past 2^64, a negative, fractional or non-numeric one is an error naming
+//   object, index and property; 1.0 and 1e2 are rewritten as integers), aspectRatio > 0,
+//   asset versions strings, a node's matrix with TRS (a warning);
+// - asset: version "<major>.<minor>" with major 2 (a later 2.x: a warning), minVersion <= 2.0
+//   and <= version; extensionsRequired inside extensionsUsed;
 // - files: URIs resolve only inside the scene's folder ("../" or absolute: "URI escapes the
 //   scene's folder"); missing/unreadable/empty buffer files name the buffer and its URI; a
 //   buffer file whose size is not byteLength: "file has N bytes but byteLength is M";
@@ -29,22 +43,33 @@
 // - accessors: index in range, not sparse, expected type (VEC3/VEC2/SCALAR), component type as
 //   glTF allows for the attribute (KHR_mesh_quantization widens it), bufferView and buffer in
 //   range, bufferView inside its buffer, byteStride >= element size and a multiple of the
-//   component size, every element inside its bufferView (overflow-safe);
-// - primitives: POSITION present, NORMAL/TEXCOORD_0 counts equal POSITION's, finite values,
-//   indices < vertex count ("index I (element k) >= N vertices"), triangle lists a multiple of
-//   3, strips and fans converted, points and lines skipped (one warning), unknown modes, material
-//   index in range;
-// - nodes: children and scene roots in range, no cycles, depth <= 1000, <= 2^18 instances and
-//   <= 2^24 triangles/vertices after instancing (counted before any vertex is read), matrix/TRS
-//   arrays of the right length and finite, world coordinates within |1e7| (the voxel keys of
-//   DESIGN §4 cannot represent more); a zero-determinant instance is skipped;
+//   component size, every element inside its bufferView (overflow-safe), byteOffset a multiple
+//   of the component size (byteOffset + bufferView.byteOffset, and 4-byte alignment of vertex
+//   attributes: one warning);
+// - primitives: POSITION present, NORMAL/TEXCOORD_0/TEXCOORD_1/COLOR_0 counts equal POSITION's
+//   (COLOR_0 VEC3 or VEC4, float or normalized unsigned byte/short), finite values, indices <
+//   vertex count ("index I (element k) >= N vertices") and not the primitive restart value,
+//   triangle lists a multiple of 3, strips and fans converted, points and lines skipped (one
+//   warning), unknown modes, material index in range;
+// - scenes: at least one, scene in range, roots in range, listed once and not children;
+// - nodes: children in range, no cycles, depth <= 1000, <= 2^18 instances and <= 2^24
+//   triangles/vertices after instancing (counted before any vertex is read), then a tree (one
+//   parent per node, no cycle anywhere); matrix/TRS arrays of the right length and finite, a
+//   matrix's last row 0 0 0 1 (shear or a zero column: one warning), a unit rotation
+//   quaternion (else one warning, normalised), world coordinates within |1e7| (the voxel
+//   keys of DESIGN §4 cannot represent more); a zero-determinant instance is skipped;
 // - cameras: perspective only ("orthographic cameras are unsupported"), yfov in (0, pi),
-//   aspectRatio >= 0, a non-singular node transform;
-// - lights: known type, intensity and colour finite and >= 0, spot angles
-//   0 <= inner <= outer <= pi/2;
-// - materials: finite factors (baseColor/metallic/roughness/specular/transmission clamped to
-//   [0, 1], ior to >= 1), texture indices, image sources and samplers in range;
-// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536].
+//   aspectRatio > 0 when given, a non-singular node transform;
+// - lights: known type, intensity and colour finite and >= 0 (colour × intensity <= 1e30 in the
+//   file's units), spot angles 0 <= inner <= outer <= pi/2;
+// - materials: finite factors (baseColor/metallic/roughness/specular/transmission/clearcoat
+//   clamped to [0, 1], ior to >= 1), alphaMode OPAQUE/MASK/BLEND, alphaCutoff >= 0, texture
+//   indices, image sources and samplers in range, texCoord >= 0 (beyond 1: a warning, TEXCOORD_0
+//   read), KHR_texture_transform offset/scale 2 finite numbers, rotation finite;
+// - scenes[scene or 0].extras width/height/max_depth: integers in [1, 65536]; light_units
+//   "photometric" or "radiometric"; env (a map's file inside the scene's folder), env_color (3
+//   numbers >= 0, not with env), env_strength (>= 0), env_rotate (degrees): the environment's
+//   settings, which the caller turns into the light.
 // validate.c then drops zero-area triangles (one warning), replaces zero-length normals by the
 // face normal (one warning), fails an empty scene and warns when nothing emits.
 
@@ -140,12 +165,18 @@ struct Ctx {
     std::string last_rel;  // last file tinygltf asked for, relative to base
     std::string image_err; // set by the image loader
     bool quantization = false;
+    gb_light_units light_units = GB_LIGHT_UNITS_PHOTOMETRIC; // resolved: never GB_LIGHT_UNITS_FILE
     size_t texels = 0;       // decoded images so far, against GB_SCENE_MAX_TEXELS
     size_t float_texels = 0; // float textures so far, against 2 × GB_SCENE_MAX_TEXELS
     // output
     GbVec<float> pos, nrm, uv;
+    // TEXCOORD_1 and COLOR_0 exist once a primitive has them: the vertices before it are then
+    // given the defaults (0, and opaque white).
+    GbVec<float> uv1, col;
+    bool has_uv1 = false, has_col = false;
     GbVec<uint32_t> idx, tri_mat;
     GbVec<gb_material> mats;
+    GbVec<gb_tex_map> maps;  // GB_TEX_SLOTS per material
     GbVec<gb_texture> texs;
     GbVec<gb_light> lights;
     std::vector<std::pair<int, gb_camera>> cams;  // (node, camera) for sorting by node
@@ -154,14 +185,15 @@ struct Ctx {
     std::vector<char> on_path;
     size_t instances = 0;
     size_t skipped_prims = 0;
-    // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0 accessors) with
+    // Primitives often share one vertex set (POSITION, NORMAL, TEXCOORD_0/1, COLOR_0) with
     // index lists of their own (the suite's 100k-triangle mesh: 552 primitives over one
     // 52k-vertex POSITION accessor): its values are checked once, and its transformed vertices
     // pushed once per node, at vert_base (with the node's matrix, compared on reuse).
-    std::set<std::array<int, 3>> checked_sets;
-    std::map<std::array<int, 4>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
+    std::set<std::array<int, 5>> checked_sets;
+    std::map<std::array<int, 6>, std::pair<std::array<double, 16>, uint32_t>> vert_base;
     bool warned_skin = false, warned_targets = false, warned_texcoord = false;
-    bool warned_ext_tex = false, warned_alpha = false;
+    bool warned_ext_tex = false, warned_coat_normal = false;
+    bool warned_align = false, warned_shear = false, warned_quat = false;
     ~Ctx()
     {
         for (size_t i = 0; i < texs.n; i++)
@@ -451,7 +483,7 @@ struct Acc {
     }
 };
 
-enum Sem { SEM_POSITION, SEM_NORMAL, SEM_TEXCOORD, SEM_INDICES };
+enum Sem { SEM_POSITION, SEM_NORMAL, SEM_TEXCOORD, SEM_COLOR, SEM_INDICES };
 
 bool comp_allowed(const Ctx &c, Sem sem, int ct, bool norm)
 {
@@ -466,6 +498,7 @@ bool comp_allowed(const Ctx &c, Sem sem, int ct, bool norm)
     case SEM_NORMAL: return f || (c.quantization && norm && (b || s));
     case SEM_TEXCOORD:
         return f || (norm && (ub || us)) || (c.quantization && (b || ub || s || us));
+    case SEM_COLOR: return f || (norm && (ub || us));
     case SEM_INDICES:
         return !norm && (ub || us || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
     }
@@ -543,6 +576,30 @@ Acc get_accessor(Ctx &c, int ai, const std::string &who, const char *what, Sem s
                            n, who.c_str(), what, ai, a.count, a.byteOffset,
                            over ? "more than " : "", end, a.bufferView, v.byteLength));
     }
+    // glTF 2.0 §3.6.2.4: accessor.byteOffset, and accessor.byteOffset + bufferView.byteOffset,
+    // must be multiples of the component size. The first is an error: three.js builds a typed
+    // array at that offset and fails (RangeError). The second is a warning, as is the rule that
+    // vertex attributes be 4-byte aligned (byteOffset and byteStride multiples of 4): three.js
+    // copies the bufferView out of its buffer first and Blender's importer unpacks bytes, so
+    // both read such files, and so does this loader (every component is read with memcpy).
+    if (a.byteOffset % csize != 0)
+        fail(gb_errorf(GB_GLTF,
+                       "%s: %s: %s accessor %d: byteOffset %zu is not a multiple of the component "
+                       "size %zu",
+                       n, who.c_str(), what, ai, a.byteOffset, csize));
+    if ((v.byteOffset % csize + a.byteOffset % csize) % csize != 0 && !c.warned_align) {
+        c.warned_align = true;
+        gb_warnf("%s: %s: %s accessor %d: bufferView %d byteOffset %zu + accessor byteOffset %zu "
+                 "is not a multiple of the component size %zu (glTF 2.0 requires it; read anyway)",
+                 n, who.c_str(), what, ai, a.bufferView, v.byteOffset, a.byteOffset, csize);
+    }
+    if (sem != SEM_INDICES && (a.byteOffset % 4 != 0 || v.byteStride % 4 != 0) &&
+        !c.warned_align) {
+        c.warned_align = true;
+        gb_warnf("%s: %s: %s accessor %d: byteOffset %zu or byteStride %zu of bufferView %d is "
+                 "not a multiple of 4 (glTF 2.0 aligns vertex attributes to 4 bytes; read anyway)",
+                 n, who.c_str(), what, ai, a.byteOffset, v.byteStride, a.bufferView);
+    }
     r.base = b.data.data() + v.byteOffset + a.byteOffset;
     r.stride = stride;
     return r;
@@ -609,6 +666,13 @@ Mat node_local(Ctx &c, int ni)
         if (!(l > 1e-12))
             fail(gb_errorf(GB_GLTF, "%s: node %d: rotation quaternion has zero length", n, ni));
         l = std::sqrt(l);
+        // §3.5.3: the quaternion must be unit. A warning: three.js and Blender read others (the
+        // glTF-Validator allows 5e-4 of float rounding), and dividing by the length keeps the
+        // rotation the file meant.
+        if (std::fabs(l - 1.0) > 5e-4 && !c.warned_quat) {
+            c.warned_quat = true;
+            gb_warnf("%s: node %d: rotation quaternion has length %g, not 1; normalised", n, ni, l);
+        }
         for (double &x : q)
             x /= l;
     }
@@ -694,6 +758,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
         return it == pr.attributes.end() ? -1 : it->second;
     };
     int a_pos = attr("POSITION"), a_nrm = attr("NORMAL"), a_uv = attr("TEXCOORD_0");
+    int a_uv1 = attr("TEXCOORD_1"), a_col = attr("COLOR_0");
     if (a_pos < 0)
         fail(gb_errorf(GB_GLTF, "%s: %s: no POSITION attribute", n, whob));
     Acc P = get_accessor(c, a_pos, who, "POSITION", SEM_POSITION, TINYGLTF_TYPE_VEC3);
@@ -711,8 +776,26 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
             fail(gb_errorf(GB_GLTF, "%s: %s: TEXCOORD_0 has %zu elements but POSITION has %zu",
                            n, whob, T.count, nv));
     }
+    Acc T1, Col;
+    if (a_uv1 >= 0) {
+        T1 = get_accessor(c, a_uv1, who, "TEXCOORD_1", SEM_TEXCOORD, TINYGLTF_TYPE_VEC2);
+        if (T1.count != nv)
+            fail(gb_errorf(GB_GLTF, "%s: %s: TEXCOORD_1 has %zu elements but POSITION has %zu",
+                           n, whob, T1.count, nv));
+    }
+    if (a_col >= 0) {
+        // VEC3 or VEC4 (glTF); anything else is reported as not VEC3 by get_accessor.
+        int type = size_t(a_col) < c.model->accessors.size() &&
+                           c.model->accessors[size_t(a_col)].type == TINYGLTF_TYPE_VEC4
+                       ? TINYGLTF_TYPE_VEC4
+                       : TINYGLTF_TYPE_VEC3;
+        Col = get_accessor(c, a_col, who, "COLOR_0", SEM_COLOR, type);
+        if (Col.count != nv)
+            fail(gb_errorf(GB_GLTF, "%s: %s: COLOR_0 has %zu elements but POSITION has %zu", n,
+                           whob, Col.count, nv));
+    }
     // Raw values must be finite (the element index is only known here), once per vertex set.
-    const std::array<int, 3> set_key = {a_pos, a_nrm, a_uv};
+    const std::array<int, 5> set_key = {a_pos, a_nrm, a_uv, a_uv1, a_col};
     const bool checked = c.checked_sets.count(set_key) != 0;
     for (size_t i = 0; i < nv && !checked; i++)
         for (int k = 0; k < 3; k++) {
@@ -726,6 +809,14 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 fail(gb_errorf(GB_GLTF,
                                "%s: %s: TEXCOORD_0 element %zu is not finite (NaN or Inf)", n,
                                whob, i));
+            if (a_uv1 >= 0 && k < 2 && !std::isfinite(T1.get(i, k)))
+                fail(gb_errorf(GB_GLTF,
+                               "%s: %s: TEXCOORD_1 element %zu is not finite (NaN or Inf)", n,
+                               whob, i));
+            if (a_col >= 0 && (!std::isfinite(Col.get(i, k)) ||
+                               (k == 2 && Col.ncomp == 4 && !std::isfinite(Col.get(i, 3)))))
+                fail(gb_errorf(GB_GLTF, "%s: %s: COLOR_0 element %zu is not finite (NaN or Inf)",
+                               n, whob, i));
         }
     c.checked_sets.insert(set_key);
     // Index list (local vertex numbers).
@@ -740,6 +831,14 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
         if (pr.indices < 0)
             return uint32_t(k);
         double v = I.get(k, 0);
+        // glTF 2.0 §3.7.2.1: indices must not hold the largest value of their type, the
+        // primitive restart index of WebGL 2 (three.js would break the triangle there).
+        double restart = I.ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 255.0
+                         : I.ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 65535.0
+                                                                          : 4294967295.0;
+        if (v == restart)
+            fail(gb_errorf(GB_GLTF, "%s: %s: index %.0f (element %zu) is the primitive restart "
+                           "value of %s, which glTF forbids", n, whob, v, k, comp_name(I.ct)));
         if (v >= double(nv))
             fail(gb_errorf(GB_GLTF, "%s: %s: index %.0f (element %zu) >= %zu vertices", n, whob,
                            v, k, nv));
@@ -792,8 +891,13 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
             d.ior = 1.5f;
             d.base_color_tex = d.metal_rough_tex = d.emissive_tex = d.normal_tex = -1;
             d.normal_scale = 1.0f;
+            d.base_alpha = 1.0f;
+            d.alpha_cutoff = 0.5f;
+            d.clearcoat_tex = d.clearcoat_rough_tex = -1;
             c.default_mat = int(c.mats.n);
             c.mats.push(d);
+            for (int k = 0; k < GB_TEX_SLOTS; k++)
+                c.maps.push(gb_tex_map{});
         }
         mat = uint32_t(c.default_mat);
     }
@@ -804,9 +908,33 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
     cofactor(M, C);
     double sgn = det < 0.0 ? -1.0 : 1.0;
     bool flip = det < 0.0;
+    // The first primitive with TEXCOORD_1 or COLOR_0 gives every vertex so far the defaults.
+    size_t nv_before = c.pos.n / 3;
+    if (a_uv1 >= 0 && !c.has_uv1) {
+        c.has_uv1 = true;
+        c.uv1.reserve(2 * nv_before);
+        for (size_t i = 0; i < 2 * nv_before; i++)
+            c.uv1.push(0.0f);
+    }
+    if (a_col >= 0 && !c.has_col) {
+        c.has_col = true;
+        c.col.reserve(4 * nv_before);
+        for (size_t i = 0; i < 4 * nv_before; i++)
+            c.col.push(1.0f);
+    }
+    // TEXCOORD_1 and COLOR_0 of local vertex i (defaults when this primitive has none).
+    auto push_extra = [&](size_t i) {
+        if (c.has_uv1) {
+            c.uv1.push(a_uv1 >= 0 ? float(T1.get(i, 0)) : 0.0f);
+            c.uv1.push(a_uv1 >= 0 ? float(T1.get(i, 1)) : 0.0f);
+        }
+        if (c.has_col)
+            for (int k = 0; k < 4; k++)
+                c.col.push(a_col < 0 || (k == 3 && Col.ncomp == 3) ? 1.0f : float(Col.get(i, k)));
+    };
     if (a_nrm >= 0) {
         // Shared vertices: pushed once per (vertex set, node).
-        const std::array<int, 4> vkey = {a_pos, a_nrm, a_uv, ni};
+        const std::array<int, 6> vkey = {a_pos, a_nrm, a_uv, a_uv1, a_col, ni};
         std::array<double, 16> mkey;
         std::copy(M.m, M.m + 16, mkey.begin());
         auto found = c.vert_base.find(vkey);
@@ -826,6 +954,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 c.nrm.push(l > 0.0 && std::isfinite(l) ? float(w[r] / l) : 0.0f);
             c.uv.push(a_uv >= 0 ? float(T.get(i, 0)) : 0.0f);
             c.uv.push(a_uv >= 0 ? float(T.get(i, 1)) : 0.0f);
+            push_extra(i);
         }
         for (size_t t = 0; t < ntri; t++) {
             uint32_t a = list[3 * t], b = list[3 * t + 1], d = list[3 * t + 2];
@@ -849,6 +978,7 @@ void flatten_primitive(Ctx &c, int mi, int pi, int ni, const Mat &M)
                 push_position(c, M, p, who, v3[k], ni);
                 c.uv.push(a_uv >= 0 ? float(T.get(v3[k], 0)) : 0.0f);
                 c.uv.push(a_uv >= 0 ? float(T.get(v3[k], 1)) : 0.0f);
+                push_extra(v3[k]);
             }
             const float *p0 = c.pos.p + 3 * size_t(base), *p1 = p0 + 3, *p2 = p0 + 6;
             double e1[3], e2[3], fn[3];
@@ -970,11 +1100,14 @@ void add_light(Ctx &c, int ni, const Mat &M)
             fail(gb_errorf(GB_GLTF, "%s: light %d (node %d): color %g is negative or not finite",
                            n, li, ni, col[k]));
     }
+    // KHR_lights_punctual gives candela (point, spot) and lux (directional); 683 lm/W makes
+    // them W/sr and W/m² (DESIGN §2). The bound applies to the file's number, in either unit.
+    const double per_unit = c.light_units == GB_LIGHT_UNITS_RADIOMETRIC ? 1.0 : GB_LUMENS_PER_WATT;
     for (int k = 0; k < 3; k++) {
         if (!(col[k] * L.intensity <= kMaxRadiance))
             fail(gb_errorf(GB_GLTF, "%s: light %d (node %d): intensity × color %g is beyond %g", n, li, ni,
                            col[k] * L.intensity, kMaxRadiance));
-        g.intensity[k] = float(col[k] * L.intensity);
+        g.intensity[k] = float(col[k] * L.intensity / per_unit);
         g.position[k] = float(M.m[12 + k]);
     }
     double d[3] = {-M.m[8], -M.m[9], -M.m[10]};
@@ -1094,7 +1227,7 @@ void visit(Ctx &c, int ni, const Mat &parent, int depth)
 
 // ---- materials and textures ------------------------------------------------------------------
 
-int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *what, int texcoord)
+int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *what)
 {
     const tinygltf::Model &m = *c.model;
     const char *n = c.name;
@@ -1103,11 +1236,6 @@ int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *w
     if (size_t(ti) >= m.textures.size())
         fail(gb_errorf(GB_GLTF, "%s: %s: %s texture %d does not exist (%zu textures)", n,
                        who.c_str(), what, ti, m.textures.size()));
-    if (texcoord != 0 && !c.warned_texcoord) {
-        c.warned_texcoord = true;
-        gb_warnf("%s: %s: %s uses TEXCOORD_%d; gbgi reads every texture through TEXCOORD_0", n,
-                 who.c_str(), what, texcoord);
-    }
     auto key = std::make_pair(ti, srgb);
     auto found = c.tex_slot.find(key);
     if (found != c.tex_slot.end())
@@ -1171,6 +1299,95 @@ int texture_slot(Ctx &c, int ti, int srgb, const std::string &who, const char *w
 
 float clamp01(double v) { return float(v < 0.0 ? 0.0 : v > 1.0 ? 1.0 : v); }
 
+// Two finite numbers of a KHR_texture_transform array (offset, scale), or def when absent.
+void vec2_of(const Ctx &c, const tinygltf::Value &xf, const char *key, const double def[2],
+             double out[2], const std::string &who, const char *what)
+{
+    out[0] = def[0];
+    out[1] = def[1];
+    if (!xf.Has(key))
+        return;
+    const tinygltf::Value &a = xf.Get(key);
+    bool ok = a.IsArray() && a.ArrayLen() == 2;
+    for (int k = 0; ok && k < 2; k++) {
+        ok = a.Get(k).IsNumber() && std::isfinite(a.Get(k).GetNumberAsDouble());
+        if (ok)
+            out[k] = a.Get(k).GetNumberAsDouble();
+    }
+    if (!ok)
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s: KHR_texture_transform.%s is not 2 finite numbers",
+                       c.name, who.c_str(), what, key));
+}
+
+// How one textureInfo maps points to texture coordinates (gb_tex_map): its texCoord, and the
+// KHR_texture_transform in its extensions (xf, or NULL), whose texCoord overrides the other.
+// UV sets beyond TEXCOORD_1 are not loaded: such a reference reads TEXCOORD_0 (one warning).
+gb_tex_map tex_map_of(Ctx &c, int texcoord, const tinygltf::Value *xf, const std::string &who,
+                      const char *what)
+{
+    gb_tex_map map{};
+    if (xf && xf->IsObject()) {
+        static const double zero[2] = {0.0, 0.0}, one[2] = {1.0, 1.0};
+        double off[2], scl[2];
+        vec2_of(c, *xf, "offset", zero, off, who, what);
+        vec2_of(c, *xf, "scale", one, scl, who, what);
+        double rot = num(*xf, "rotation", 0.0, who + ": " + what + ": KHR_texture_transform", c);
+        gb_tex_map_transform(&map, float(off[0]), float(off[1]), float(rot), float(scl[0]),
+                             float(scl[1]));
+        if (xf->Has("texCoord")) {
+            const tinygltf::Value &t = xf->Get("texCoord");
+            if (!t.IsInt() || t.GetNumberAsInt() < 0)
+                fail(gb_errorf(GB_GLTF, "%s: %s: %s: KHR_texture_transform.texCoord is not an "
+                               "index", c.name, who.c_str(), what));
+            texcoord = t.GetNumberAsInt();
+        }
+    }
+    if (texcoord < 0)
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s: texCoord %d is negative", c.name, who.c_str(), what,
+                       texcoord));
+    if (texcoord > 1) {
+        if (!c.warned_texcoord) {
+            c.warned_texcoord = true;
+            gb_warnf("%s: %s: %s uses TEXCOORD_%d; gbgi reads TEXCOORD_0 and TEXCOORD_1 only "
+                     "(TEXCOORD_0 used)", c.name, who.c_str(), what, texcoord);
+        }
+        texcoord = 0;
+    }
+    map.texcoord = uint32_t(texcoord);
+    return map;
+}
+
+const tinygltf::Value *texture_transform(const tinygltf::ExtensionMap &ext)
+{
+    auto it = ext.find("KHR_texture_transform");
+    return it == ext.end() ? nullptr : &it->second;
+}
+
+// A textureInfo inside an extension object (ext.key, e.g. KHR_materials_clearcoat's): its
+// texture slot (-1 when absent) and mapping.
+int ext_texture(Ctx &c, const tinygltf::Value &ext, const char *key, int srgb, const std::string &who,
+                gb_tex_map *map)
+{
+    *map = gb_tex_map{};
+    if (!ext.Has(key))
+        return -1;
+    const tinygltf::Value &ti = ext.Get(key);
+    if (!ti.IsObject() || !ti.Has("index") || !ti.Get("index").IsInt())
+        fail(gb_errorf(GB_GLTF, "%s: %s: %s has no texture index", c.name, who.c_str(), key));
+    int texcoord = 0;
+    if (ti.Has("texCoord")) {
+        if (!ti.Get("texCoord").IsInt())
+            fail(gb_errorf(GB_GLTF, "%s: %s: %s.texCoord is not an index", c.name, who.c_str(),
+                           key));
+        texcoord = ti.Get("texCoord").GetNumberAsInt();
+    }
+    const tinygltf::Value *xf = nullptr;
+    if (ti.Has("extensions") && ti.Get("extensions").Has("KHR_texture_transform"))
+        xf = &ti.Get("extensions").Get("KHR_texture_transform");
+    *map = tex_map_of(c, texcoord, xf, who, key);
+    return texture_slot(c, ti.Get("index").GetNumberAsInt(), srgb, who, key);
+}
+
 void warn_ext_texture(Ctx &c, const tinygltf::Value &ext, const char *const *keys, int mi,
                       const char *ename)
 {
@@ -1232,11 +1449,19 @@ void convert_material(Ctx &c, int mi)
                            n, whob, le, kMaxRadiance));
         g.emissive[k] = float(le);
     }
-    if (mt.alphaMode != "OPAQUE" && !c.warned_alpha) {
-        c.warned_alpha = true;
-        gb_warnf("%s: %s: alphaMode %s is ignored (rendered opaque)", n, whob,
-                 mt.alphaMode.c_str());
-    }
+    g.base_alpha = clamp01(finite(pbr.baseColorFactor[3], "baseColorFactor"));
+    if (mt.alphaMode == "OPAQUE")
+        g.alpha_mode = GB_ALPHA_OPAQUE;
+    else if (mt.alphaMode == "MASK")
+        g.alpha_mode = GB_ALPHA_MASK;
+    else if (mt.alphaMode == "BLEND")
+        g.alpha_mode = GB_ALPHA_BLEND;
+    else
+        fail(gb_errorf(GB_GLTF, "%s: %s: alphaMode \"%s\" is not OPAQUE, MASK or BLEND", n, whob,
+                       mt.alphaMode.c_str()));
+    if (!(finite(mt.alphaCutoff, "alphaCutoff") >= 0.0))
+        fail(gb_errorf(GB_GLTF, "%s: %s: alphaCutoff %g is negative", n, whob, mt.alphaCutoff));
+    g.alpha_cutoff = float(mt.alphaCutoff);
     g.specular = 1.0f;
     g.specular_color[0] = g.specular_color[1] = g.specular_color[2] = 1.0f;
     if (const tinygltf::Value *e = ext("KHR_materials_specular")) {
@@ -1277,23 +1502,56 @@ void convert_material(Ctx &c, int mi)
     }
     if (mt.doubleSided)
         g.flags |= GB_MAT_DOUBLE_SIDED;
-    g.base_color_tex = texture_slot(c, pbr.baseColorTexture.index, 1, who, "baseColorTexture",
-                                    pbr.baseColorTexture.texCoord);
+    gb_tex_map map[GB_TEX_SLOTS] = {};
+    g.base_color_tex = texture_slot(c, pbr.baseColorTexture.index, 1, who, "baseColorTexture");
     g.metal_rough_tex = texture_slot(c, pbr.metallicRoughnessTexture.index, 0, who,
-                                     "metallicRoughnessTexture",
-                                     pbr.metallicRoughnessTexture.texCoord);
-    g.emissive_tex = texture_slot(c, mt.emissiveTexture.index, 1, who, "emissiveTexture",
-                                  mt.emissiveTexture.texCoord);
-    g.normal_tex = texture_slot(c, mt.normalTexture.index, 0, who, "normalTexture",
-                                mt.normalTexture.texCoord);
+                                     "metallicRoughnessTexture");
+    g.emissive_tex = texture_slot(c, mt.emissiveTexture.index, 1, who, "emissiveTexture");
+    g.normal_tex = texture_slot(c, mt.normalTexture.index, 0, who, "normalTexture");
+    if (g.base_color_tex >= 0)
+        map[GB_TEX_BASE_COLOR] =
+            tex_map_of(c, pbr.baseColorTexture.texCoord,
+                       texture_transform(pbr.baseColorTexture.extensions), who, "baseColorTexture");
+    if (g.metal_rough_tex >= 0)
+        map[GB_TEX_METAL_ROUGH] =
+            tex_map_of(c, pbr.metallicRoughnessTexture.texCoord,
+                       texture_transform(pbr.metallicRoughnessTexture.extensions), who,
+                       "metallicRoughnessTexture");
+    if (g.emissive_tex >= 0)
+        map[GB_TEX_EMISSIVE] = tex_map_of(c, mt.emissiveTexture.texCoord,
+                                          texture_transform(mt.emissiveTexture.extensions), who,
+                                          "emissiveTexture");
+    if (g.normal_tex >= 0)
+        map[GB_TEX_NORMAL] = tex_map_of(c, mt.normalTexture.texCoord,
+                                        texture_transform(mt.normalTexture.extensions), who,
+                                        "normalTexture");
     g.normal_scale = float(finite(mt.normalTexture.scale, "normalTexture.scale"));
+    g.clearcoat_tex = g.clearcoat_rough_tex = -1;
+    if (const tinygltf::Value *e = ext("KHR_materials_clearcoat")) {
+        g.clearcoat = clamp01(num(*e, "clearcoatFactor", 0.0, who, c));
+        g.clearcoat_roughness = clamp01(num(*e, "clearcoatRoughnessFactor", 0.0, who, c));
+        g.clearcoat_tex = ext_texture(c, *e, "clearcoatTexture", 0, who, &map[GB_TEX_CLEARCOAT]);
+        g.clearcoat_rough_tex = ext_texture(c, *e, "clearcoatRoughnessTexture", 0, who,
+                                            &map[GB_TEX_CLEARCOAT_ROUGH]);
+        static const char *const keys[] = {"clearcoatNormalTexture", nullptr};
+        warn_ext_texture(c, *e, keys, mi, "KHR_materials_clearcoat");
+        // The coat shares the shading normal (common/bsdf.h); the extension leaves it
+        // unmapped when it has no normal texture of its own.
+        if (g.clearcoat > 0.0f && g.normal_tex >= 0 && !c.warned_coat_normal) {
+            c.warned_coat_normal = true;
+            gb_warnf("%s: %s: the clearcoat follows normalTexture (KHR_materials_clearcoat leaves it "
+                     "unmapped)", n, whob);
+        }
+    }
     c.mats.push(g);
+    for (const gb_tex_map &mp : map)
+        c.maps.push(mp);
 }
 
 const char *const kSupported[] = {
     "KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_materials_transmission",
     "KHR_materials_ior", "KHR_materials_volume", "KHR_lights_punctual", "KHR_mesh_quantization",
-    nullptr};
+    "KHR_materials_clearcoat", "KHR_texture_transform", nullptr};
 
 bool supported(const std::string &e)
 {
@@ -1313,6 +1571,236 @@ int extras_int(Ctx &c, const tinygltf::Value &ex, const char *key, int si, int l
         fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.%s must be an integer in [%d, %d]", c.name,
                        si, key, lo, hi));
     return int(d);
+}
+
+// scenes[scene].extras.light_units: "photometric" (the spec's candela and lux) or "radiometric"
+// (W/sr and W/m²); absent: photometric.
+gb_light_units extras_light_units(Ctx &c, const tinygltf::Value &ex, int si)
+{
+    if (!ex.IsObject() || !ex.Has("light_units"))
+        return GB_LIGHT_UNITS_PHOTOMETRIC;
+    const tinygltf::Value &v = ex.Get("light_units");
+    if (v.IsString() && v.Get<std::string>() == "photometric")
+        return GB_LIGHT_UNITS_PHOTOMETRIC;
+    if (v.IsString() && v.Get<std::string>() == "radiometric")
+        return GB_LIGHT_UNITS_RADIOMETRIC;
+    fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.light_units must be \"photometric\" or "
+                   "\"radiometric\"", c.name, si));
+}
+
+// A glTF version string (§3.2): two decimal numbers below 10^9 without leading zeros, joined by
+// one dot.
+bool parse_version(const std::string &v, unsigned long *major, unsigned long *minor)
+{
+    unsigned long part[2] = {0, 0};
+    size_t i = 0;
+    for (int k = 0; k < 2; k++) {
+        size_t start = i;
+        while (i < v.size() && v[i] >= '0' && v[i] <= '9' && i - start < 10)
+            part[k] = part[k] * 10 + unsigned(v[i++] - '0');
+        size_t len = i - start;
+        if (len == 0 || len > 9 || (len > 1 && v[start] == '0'))
+            return false;
+        if (k == 0 && (i >= v.size() || v[i++] != '.'))
+            return false;
+    }
+    *major = part[0];
+    *minor = part[1];
+    return i == v.size();
+}
+
+// asset.version and asset.minVersion (§3.2). A malformed version is an error: Blender's
+// importer refuses every version but "2.0". A later 2.x version loads, with a warning: minor
+// versions only add features (§2.2), and minVersion says which ones a reader must have.
+void check_asset(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    const std::string &v = m.asset.version, &mv = m.asset.minVersion;
+    unsigned long major = 0, minor = 0, min_major = 0, min_minor = 0;
+    if (!parse_version(v, &major, &minor))
+        fail(gb_errorf(GB_GLTF, "%s: asset.version \"%s\" is not a glTF version (<major>.<minor>)",
+                       n, v.c_str()));
+    if (major != 2)
+        fail(gb_errorf(GB_GLTF, "%s: asset.version %s is not supported (gbgi reads glTF 2.x)", n,
+                       v.c_str()));
+    if (!mv.empty()) {
+        if (!parse_version(mv, &min_major, &min_minor))
+            fail(gb_errorf(GB_GLTF,
+                           "%s: asset.minVersion \"%s\" is not a glTF version (<major>.<minor>)", n,
+                           mv.c_str()));
+        if (min_major > major || (min_major == major && min_minor > minor))
+            fail(gb_errorf(GB_GLTF, "%s: asset.minVersion %s is greater than asset.version %s", n,
+                           mv.c_str(), v.c_str()));
+        if (min_major != 2 || min_minor != 0)
+            fail(gb_errorf(GB_GLTF, "%s: asset.minVersion %s is not supported (gbgi reads glTF 2.0)",
+                           n, mv.c_str()));
+    }
+    if (minor != 0)
+        gb_warnf("%s: asset.version %s is read as glTF 2.0 (what later minor versions add is "
+                 "ignored)", n, v.c_str());
+}
+
+// Node matrices (§3.5.3): matrix excludes translation, rotation and scale (tinygltf drops them:
+// raw_json.c warns), and must be a TRS product, so its last row is 0 0 0 1 and its columns are
+// orthogonal, none of them zero.
+// - a last row other than 0 0 0 1: an error (a projective node transform has no meaning here,
+//   and three.js and Blender would each drop that row and render something else);
+// - shear (columns not orthogonal): a warning, rendered as written (three.js and Blender
+//   decompose the matrix and lose the shear: the images differ, the file still loads);
+// - a zero column: a warning (the spec keeps zero scale to `scale`; three.js and Blender read
+//   a zero scale, and the instance is skipped as every zero-determinant one is).
+void check_node_matrices(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    for (size_t i = 0; i < m.nodes.size(); i++) {
+        const tinygltf::Node &nd = m.nodes[i];
+        if (nd.matrix.size() != 16)
+            continue;  // node_local() names the wrong length
+        const double *a = nd.matrix.data();
+        // Exporters write float32: 0 and 1 are exact there, 1e-6 leaves room for rounding.
+        if (!(std::fabs(a[3]) <= 1e-6 && std::fabs(a[7]) <= 1e-6 && std::fabs(a[11]) <= 1e-6 &&
+              std::fabs(a[15] - 1.0) <= 1e-6))
+            fail(gb_errorf(GB_GLTF, "%s: node %zu: matrix is not affine: its last row is %g %g %g %g, "
+                           "glTF requires 0 0 0 1", n, i, a[3], a[7], a[11], a[15]));
+        for (int p = 0; p < 3 && !c.warned_shear; p++)
+            if (a[4 * p] == 0.0 && a[4 * p + 1] == 0.0 && a[4 * p + 2] == 0.0) {
+                c.warned_shear = true;
+                gb_warnf("%s: node %zu: matrix column %d is zero (glTF 2.0 gives zero scale with "
+                         "scale, not matrix); the node is not rendered", n, i, p);
+            }
+        for (int p = 0; p < 3 && !c.warned_shear; p++)
+            for (int q = p + 1; q < 3; q++) {
+                const double *u = a + 4 * p, *w = a + 4 * q;
+                double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+                double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                double lw = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+                if (std::fabs(d) > 1e-4 * lu * lw && !c.warned_shear) {
+                    c.warned_shear = true;
+                    gb_warnf("%s: node %zu: matrix has shear (glTF 2.0 requires a translation × "
+                             "rotation × scale); rendered as written", n, i);
+                }
+            }
+    }
+}
+
+// The node hierarchy must be a set of disjoint strict trees (§3.5.1): no node has two parents,
+// no cycles, and a scene lists only root nodes, each once. Errors: Blender's importer asserts on
+// a second parent, and three.js silently moves the node to its last parent, so readers disagree
+// on what such a file shows. Runs after count_node(), which has bounded shared subtrees
+// ("node instances") and found the cycles reachable from the scene.
+void check_hierarchy(Ctx &c, const tinygltf::Model &m)
+{
+    const char *n = c.name;
+    const size_t nn = m.nodes.size();
+    std::vector<int> parent(nn, -1);
+    for (size_t i = 0; i < nn; i++)
+        for (int ch : m.nodes[i].children) {
+            if (ch < 0 || size_t(ch) >= nn)
+                fail(gb_errorf(GB_GLTF, "%s: node %zu: child %d does not exist (%zu nodes)", n, i,
+                               ch, nn));
+            int p = parent[size_t(ch)];
+            if (p == int(i))
+                fail(gb_errorf(GB_GLTF, "%s: node %zu lists child %d twice", n, i, ch));
+            if (p >= 0)
+                fail(gb_errorf(GB_GLTF, "%s: node %d has two parents (nodes %d and %zu): the node "
+                               "hierarchy must be a tree", n, ch, p, i));
+            parent[size_t(ch)] = int(i);
+        }
+    // With one parent each, a cycle is a closed walk up the parents: mark each walk's nodes
+    // with its start, and stop at a node finished by an earlier walk.
+    std::vector<size_t> walk(nn, SIZE_MAX);
+    std::vector<char> done(nn, 0);
+    for (size_t i = 0; i < nn; i++) {
+        size_t k = i;
+        while (!done[k] && walk[k] != i) {
+            walk[k] = i;
+            if (parent[k] < 0)
+                break;
+            k = size_t(parent[k]);
+        }
+        if (!done[k] && walk[k] == i && parent[k] >= 0)
+            fail(gb_errorf(GB_GLTF, "%s: node %zu: cycle in the node hierarchy", n, k));
+        for (k = i; !done[k]; k = size_t(parent[k])) {
+            done[k] = 1;
+            if (parent[k] < 0)
+                break;
+        }
+    }
+    for (size_t si = 0; si < m.scenes.size(); si++) {
+        std::vector<char> listed(nn, 0);
+        for (int r : m.scenes[si].nodes) {
+            if (r < 0 || size_t(r) >= nn)
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu: node %d does not exist (%zu nodes)", n, si,
+                               r, nn));
+            if (parent[size_t(r)] >= 0)
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu: node %d is not a root node (it is a child "
+                               "of node %d)", n, si, r, parent[size_t(r)]));
+            if (listed[size_t(r)])
+                fail(gb_errorf(GB_GLTF, "%s: scene %zu lists node %d twice", n, si, r));
+            listed[size_t(r)] = 1;
+        }
+    }
+}
+
+double extras_number(Ctx &c, const tinygltf::Value &ex, const char *key, int si, double lo)
+{
+    const tinygltf::Value &v = ex.Get(key);
+    double d = v.IsNumber() ? v.GetNumberAsDouble() : std::nan("");
+    if (!std::isfinite(d) || d < lo || d > 1e30)
+        fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.%s must be a finite number%s", c.name, si, key,
+                       lo > -1e30 ? " >= 0" : ""));
+    return d;
+}
+
+// The environment keys of scenes[si].extras (scene.h's gb_env_settings): env (a map's path,
+// relative to the scene's folder and inside it, as buffer URIs are), env_color ([r, g, b]),
+// env_strength, env_rotate (degrees about the up axis).
+void read_env_extras(Ctx &c, const tinygltf::Value &ex, int si, gb_scene *s)
+{
+    gb_env_settings &e = s->env_extras;
+    if (!ex.IsObject())
+        return;
+    if (ex.Has("env")) {
+        const tinygltf::Value &v = ex.Get("env");
+        std::string rel = v.IsString() ? v.Get<std::string>() : std::string();
+        if (!v.IsString() || rel.empty())
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env must be a file name", c.name, si));
+        if (escapes(rel))
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env \"%s\" escapes the scene's folder", c.name, si,
+                           rel.c_str()));
+        if (c.base.empty())
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env \"%s\" needs the scene's folder (a scene in "
+                           "memory has none)", c.name, si, rel.c_str()));
+        std::string path = c.base + (c.base.back() == '/' ? "" : "/") + rel;
+        if (path.size() >= sizeof e.map)
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env: path too long", c.name, si));
+        memcpy(e.map, path.c_str(), path.size() + 1);
+        e.set |= GB_ENV_SET_MAP;
+    }
+    if (ex.Has("env_color")) {
+        const tinygltf::Value &v = ex.Get("env_color");
+        bool ok = v.IsArray() && v.ArrayLen() == 3;
+        for (int k = 0; ok && k < 3; k++) {
+            double d = v.Get(k).IsNumber() ? v.Get(k).GetNumberAsDouble() : -1.0;
+            ok = std::isfinite(d) && d >= 0.0 && d <= 1e30;
+            e.color[k] = float(d);
+        }
+        if (!ok)
+            fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env_color must be 3 finite numbers >= 0", c.name,
+                           si));
+        e.set |= GB_ENV_SET_COLOR;
+    }
+    if ((e.set & GB_ENV_SET_MAP) && (e.set & GB_ENV_SET_COLOR))
+        fail(gb_errorf(GB_GLTF, "%s: scene %d: extras.env and extras.env_color exclude each other", c.name,
+                       si));
+    if (ex.Has("env_strength")) {
+        e.strength = float(extras_number(c, ex, "env_strength", si, 0.0));
+        e.set |= GB_ENV_SET_STRENGTH;
+    }
+    if (ex.Has("env_rotate")) {
+        e.rotate_deg = float(extras_number(c, ex, "env_rotate", si, -1e30));
+        e.set |= GB_ENV_SET_ROTATE;
+    }
 }
 
 // Parses with tinygltf; on failure turns its message into one that names the object.
@@ -1364,12 +1852,19 @@ void parse(Ctx &c, tinygltf::Model &model, const uint8_t *data, size_t size, int
                    err.empty() ? "(no message)" : one_line(err).c_str()));
 }
 
-void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
+void build(Ctx &c, tinygltf::Model &m, gb_scene *s, const gb_scene_opts *opts)
 {
     const char *n = c.name;
+    check_asset(c, m);
     for (const std::string &e : m.extensionsRequired)
         if (!supported(e))
             fail(gb_errorf(GB_GLTF, "%s: required extension %s is not supported", n, e.c_str()));
+    // §3.12: every extensionsRequired entry must be in extensionsUsed (Blender's importer
+    // refuses the file otherwise).
+    for (const std::string &e : m.extensionsRequired)
+        if (std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), e) == m.extensionsUsed.end())
+            fail(gb_errorf(GB_GLTF, "%s: extension %s is in extensionsRequired but not in "
+                           "extensionsUsed", n, e.c_str()));
     for (const std::string &e : m.extensionsUsed) {
         if (e == "KHR_mesh_quantization")
             c.quantization = true;
@@ -1381,10 +1876,13 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
             c.quantization = true;
     for (size_t i = 0; i < m.materials.size(); i++)
         convert_material(c, int(i));
-    // The scene to show: scene, else 0, else (no scenes) every root node.
+    // The scene to show: scene, else 0. A file without scenes is a library of nodes (§3.5.2): it
+    // names nothing to render, and readers differ on what to show (three.js shows nothing).
+    if (m.scenes.empty())
+        fail(gb_errorf(GB_GLTF, "%s: the file has no scenes: nothing to render", n));
     std::vector<int> roots;
     int si = -1;
-    if (!m.scenes.empty()) {
+    {
         si = m.defaultScene >= 0 ? m.defaultScene : 0;
         if (size_t(si) >= m.scenes.size())
             fail(gb_errorf(GB_GLTF, "%s: scene %d does not exist (%zu scenes)", n, si,
@@ -1398,16 +1896,12 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
         s->width = extras_int(c, ex, "width", si, 1, 65536);
         s->height = extras_int(c, ex, "height", si, 1, 65536);
         s->max_depth = extras_int(c, ex, "max_depth", si, 1, 65536);
-    } else {
-        std::vector<char> child(m.nodes.size(), 0);
-        for (const tinygltf::Node &nd : m.nodes)
-            for (int ch : nd.children)
-                if (ch >= 0 && size_t(ch) < m.nodes.size())
-                    child[size_t(ch)] = 1;
-        for (size_t i = 0; i < m.nodes.size(); i++)
-            if (!child[i])
-                roots.push_back(int(i));
+        c.light_units = extras_light_units(c, ex, si);
+        if (opts && opts->light_units != GB_LIGHT_UNITS_FILE)
+            c.light_units = gb_light_units(opts->light_units);
+        read_env_extras(c, ex, si, s);
     }
+    check_node_matrices(c, m);
     // Size the scene before reading any vertex, so that a small file whose node DAG multiplies
     // a mesh fails at once instead of after seconds of flattening.
     {
@@ -1431,6 +1925,7 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
                            n, total.tris, total.verts, unsigned(GB_SCENE_MAX_TRIANGLES),
                            unsigned(GB_SCENE_MAX_VERTICES)));
     }
+    check_hierarchy(c, m);
     c.on_path.assign(m.nodes.size(), 0);
     for (int r : roots)
         visit(c, r, identity(), 0);
@@ -1459,6 +1954,14 @@ void build(Ctx &c, tinygltf::Model &m, gb_scene *s)
     s->positions = c.pos.release();
     s->normals = c.nrm.release();
     s->uvs = c.uv.release();
+    s->uvs1 = c.has_uv1 ? c.uv1.release() : nullptr;
+    s->colors = c.has_col ? c.col.release() : nullptr;
+    // A scene whose every texture is read through TEXCOORD_0 untransformed has no mappings:
+    // its lookups take the path they took before mappings existed.
+    bool mapped = false;
+    for (size_t i = 0; i < c.maps.n; i++)
+        mapped |= c.maps.p[i].texcoord != 0 || c.maps.p[i].transformed != 0;
+    s->tex_maps = mapped ? c.maps.release() : nullptr;
     s->indices = c.idx.release();
     s->tri_material = c.tri_mat.release();
     s->materials = c.mats.release();
@@ -1479,19 +1982,12 @@ std::string dir_of(const char *path)
 
 }  // namespace
 
-extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, size_t size,
-                                          const char *base_dir, const gb_scene_opts *opts,
-                                          gb_scene **out)
+// gb_scene_load_memory() after the raw checks: tinygltf, then the flattening.
+static gb_status gb_scene_load_checked(const char *name, const void *data, size_t size, int is_glb,
+                                       const char *base_dir, const gb_scene_opts *opts,
+                                       gb_scene **out)
 {
-    (void)opts;
-    *out = nullptr;
-    int is_glb = 0;
-    const uint8_t *json = nullptr;
-    size_t json_len = 0;
-    gb_status st = gb_scene_precheck(name, static_cast<const uint8_t *>(data), size, &is_glb,
-                                     &json, &json_len);
-    if (st)
-        return st;
+    gb_status st = GB_OK;
     if (size > 0xFFFFFFF0u)
         return gb_errorf(GB_GLTF, "%s: file larger than 4 GiB", name);
     gb_scene *s = gb_scene_alloc(name);
@@ -1503,7 +1999,7 @@ extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, si
         c.base = base_dir ? base_dir : "";
         tinygltf::Model model;
         parse(c, model, static_cast<const uint8_t *>(data), size, is_glb);
-        build(c, model, s);
+        build(c, model, s, opts);
     } catch (const LoadError &e) {
         st = e.st;
     } catch (const std::bad_alloc &) {
@@ -1521,6 +2017,59 @@ extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, si
     }
     *out = s;
     return GB_OK;
+}
+
+extern "C" gb_status gb_scene_load_memory(const char *name, const void *data, size_t size,
+                                          const char *base_dir, const gb_scene_opts *opts,
+                                          gb_scene **out)
+{
+    *out = nullptr;
+    if (opts && opts->light_units > GB_LIGHT_UNITS_RADIOMETRIC)
+        return gb_errorf(GB_USAGE, "%s: light_units %u is not a gb_light_units value", name,
+                         unsigned(opts->light_units));
+    int is_glb = 0;
+    const uint8_t *json = nullptr;
+    size_t json_len = 0;
+    gb_status st = gb_scene_precheck(name, static_cast<const uint8_t *>(data), size, &is_glb,
+                                     &json, &json_len);
+    if (st)
+        return st;
+    // Integers tinygltf would misread are checked on the raw JSON; those written as 1.0 or 1e2
+    // come back rewritten, and a GLB is then rebuilt around the new JSON chunk.
+    char *fixed = nullptr;
+    size_t fixed_len = 0;
+    if ((st = gb_scene_check_raw_json(name, json, json_len, &fixed, &fixed_len)))
+        return st;
+    uint8_t *rebuilt = nullptr;
+    if (fixed && !is_glb) {
+        data = fixed;
+        size = fixed_len;
+    } else if (fixed) {
+        const uint8_t *in = static_cast<const uint8_t *>(data);
+        size_t pad = (4 - fixed_len % 4) % 4, rest = size - (20 + json_len);
+        size_t total = 20 + fixed_len + pad + rest;
+        if (total > 0xFFFFFFF0u || !(rebuilt = static_cast<uint8_t *>(gb_malloc(total)))) {
+            gb_free(fixed);
+            return total > 0xFFFFFFF0u ? gb_errorf(GB_GLTF, "%s: file larger than 4 GiB", name)
+                                       : gb_errorf(GB_NOMEM, "%s: out of memory", name);
+        }
+        const uint32_t head[5] = {0x46546C67u, 2u, uint32_t(total), uint32_t(fixed_len + pad),
+                                  0x4E4F534Au};
+        for (int k = 0; k < 5; k++)
+            for (int b = 0; b < 4; b++)
+                rebuilt[4 * k + b] = uint8_t(head[k] >> (8 * b));
+        memcpy(rebuilt + 20, fixed, fixed_len);
+        memset(rebuilt + 20 + fixed_len, ' ', pad);
+        memcpy(rebuilt + 20 + fixed_len + pad, in + 20 + json_len, rest);
+        gb_free(fixed);
+        fixed = nullptr;
+        data = rebuilt;
+        size = total;
+    }
+    st = gb_scene_load_checked(name, data, size, is_glb, base_dir, opts, out);
+    gb_free(fixed);
+    gb_free(rebuilt);
+    return st;
 }
 
 extern "C" gb_status gb_scene_load(const char *path, const gb_scene_opts *opts, gb_scene **out)

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scene/environment.h"
+
 static void *xrealloc(void *p, size_t n)
 {
     void *q = realloc(p, n ? n : 1);
@@ -29,13 +31,77 @@ void gb_sb_free(gb_scene *s)
     free(s->path);
     free(s->positions);
     free(s->normals);
+    for (uint32_t i = 0; i < s->num_textures; i++)
+        free(s->textures[i].rgba);
+    free(s->textures);
     free(s->uvs);
+    free(s->uvs1);
+    free(s->colors);
+    free(s->tex_maps);
     free(s->indices);
     free(s->tri_material);
     free(s->materials);
     free(s->lights);
     free(s->cameras);
+    gb_environment_free(s->env);
     free(s);
+}
+
+void gb_sb_environment(gb_scene *s, int w, int h, const float *rgb, const float *color, float strength,
+                       float rotate_deg)
+{
+    gb_env_settings e;
+    memset(&e, 0, sizeof e);
+    if (w == 0) {
+        memcpy(e.color, color, sizeof e.color);
+        e.set |= GB_ENV_SET_COLOR;
+    } else {
+        strcpy(e.map, "<test map>");
+        e.set |= GB_ENV_SET_MAP;
+    }
+    e.strength = strength;
+    e.rotate_deg = rotate_deg;
+    e.set |= GB_ENV_SET_STRENGTH | GB_ENV_SET_ROTATE;
+    gb_environment_free(s->env);
+    s->env = NULL;
+    if (gb_environment_create("<test map>", w, h, rgb, &e, &s->env) != GB_OK)
+        abort();
+}
+
+float *gb_sb_sky_texels(int w, int h)
+{
+    float *rgb = malloc(sizeof(float) * 3 * (size_t)w * (size_t)h);
+    if (!rgb)
+        abort();
+    const double pi = 3.14159265358979323846;
+    const double sun_s = 0.6, sun_elev = 35.0 * pi / 180.0, sun_r = 1.2 * pi / h;
+    const double sx = cos(sun_elev) * cos(2.0 * pi * (sun_s - 0.5)), sy = sin(sun_elev),
+                 sz = cos(sun_elev) * sin(2.0 * pi * (sun_s - 0.5));
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            double s = (i + 0.5) / w, t = (j + 0.5) / h, theta = pi * t, phi = 2.0 * pi * (s - 0.5);
+            double dx = sin(theta) * cos(phi), dy = cos(theta), dz = sin(theta) * sin(phi);
+            float *p = &rgb[3 * ((size_t)j * w + i)];
+            if (dy > 0.0) {
+                int quad = (int)(4.0 * s) & 3;
+                static const float tint[4][3] = {{1.0f, 0.9f, 0.8f}, {0.8f, 1.0f, 0.9f}, {0.9f, 0.8f, 1.0f},
+                                                 {1.0f, 1.0f, 0.7f}};
+                p[0] = (float)(0.2 + 0.8 * dy) * tint[quad][0];
+                p[1] = (float)(0.35 + 0.65 * dy) * tint[quad][1];
+                p[2] = (float)(0.8 + 0.2 * dy) * tint[quad][2];
+            } else {
+                p[0] = 0.12f;
+                p[1] = 0.09f;
+                p[2] = 0.06f;
+            }
+            double c = dx * sx + dy * sy + dz * sz;
+            if (c > cos(sun_r)) {
+                p[0] += 100.0f;
+                p[1] += 90.0f;
+                p[2] += 75.0f;
+            }
+        }
+    return rgb;
 }
 
 gb_material gb_sb_lambert(float r, float g, float b, float le_r, float le_g, float le_b, int double_sided)
@@ -56,6 +122,9 @@ gb_material gb_sb_lambert(float r, float g, float b, float le_r, float le_g, flo
     m.flags = double_sided ? GB_MAT_DOUBLE_SIDED : 0u;
     m.base_color_tex = m.metal_rough_tex = m.emissive_tex = m.normal_tex = -1;
     m.normal_scale = 1.0f;
+    m.base_alpha = 1.0f;
+    m.alpha_cutoff = 0.5f;
+    m.clearcoat_tex = m.clearcoat_rough_tex = -1;
     return m;
 }
 
@@ -110,6 +179,32 @@ void gb_sb_quad(gb_scene *s, const float *p0, const float *p1, const float *p2, 
 {
     gb_sb_triangle(s, p0, p1, p2, mat);
     gb_sb_triangle(s, p0, p2, p3, mat);
+}
+
+void gb_sb_quad_uv(gb_scene *s, const float *p0, const float *p1, const float *p2, const float *p3,
+                   const float *uv, uint32_t mat)
+{
+    static const int corner[6] = {0, 1, 2, 0, 2, 3};
+    uint32_t first = s->num_vertices;
+    gb_sb_quad(s, p0, p1, p2, p3, mat);
+    for (int k = 0; k < 6; k++) {
+        s->uvs[2 * (first + (uint32_t)k)] = uv[2 * corner[k]];
+        s->uvs[2 * (first + (uint32_t)k) + 1] = uv[2 * corner[k] + 1];
+    }
+}
+
+int gb_sb_add_texture(gb_scene *s, int w, int h, const float *rgba, int nearest, uint32_t wrap)
+{
+    s->textures = xrealloc(s->textures, (s->num_textures + 1) * sizeof(gb_texture));
+    gb_texture *t = &s->textures[s->num_textures];
+    memset(t, 0, sizeof *t);
+    t->width = w;
+    t->height = h;
+    t->rgba = xrealloc(NULL, 4 * sizeof(float) * (size_t)w * (size_t)h);
+    memcpy(t->rgba, rgba, 4 * sizeof(float) * (size_t)w * (size_t)h);
+    t->wrap_s = t->wrap_t = wrap;
+    t->nearest = nearest ? 1u : 0u;
+    return (int)s->num_textures++;
 }
 
 static void norm3(float *v)
@@ -213,6 +308,20 @@ void gb_sb_point_light(gb_scene *s, const float *pos, float r, float g, float b)
     l->direction[2] = -1.0f;
 }
 
+void gb_sb_directional_light(gb_scene *s, const float *dir, float r, float g, float b)
+{
+    s->lights = xrealloc(s->lights, (s->num_lights + 1) * sizeof(gb_light));
+    gb_light *l = &s->lights[s->num_lights++];
+    memset(l, 0, sizeof *l);
+    l->type = GB_LIGHT_DIRECTIONAL;
+    float d[3] = {dir[0], dir[1], dir[2]};
+    norm3(d);
+    memcpy(l->direction, d, sizeof d);
+    l->intensity[0] = r;
+    l->intensity[1] = g;
+    l->intensity[2] = b;
+}
+
 void gb_sb_finish(gb_scene *s)
 {
     for (int k = 0; k < 3; k++) {
@@ -257,4 +366,34 @@ gb_scene *gb_sb_light_square_scene(void)
     gb_sb_camera(s, cam, fwd, up, 0.6f);
     gb_sb_finish(s);
     return s;
+}
+
+gb_scene *gb_sb_sky_plane_scene(float r, float g, float b)
+{
+    gb_scene *s = gb_sb_new();
+    uint32_t m = gb_sb_add_material(s, gb_sb_lambert(r, g, b, 0, 0, 0, 0));
+    const float f0[3] = {-1000, 0, -1000}, f1[3] = {-1000, 0, 1000}, f2[3] = {1000, 0, 1000}, f3[3] = {1000, 0, -1000};
+    gb_sb_quad(s, f0, f1, f2, f3, m);
+    const float cam[3] = {0.3f, 1.0f, -0.2f}, fwd[3] = {0, -1, 0}, up[3] = {0, 0, -1};
+    gb_sb_camera(s, cam, fwd, up, 1.0f);
+    gb_sb_finish(s);
+    return s;
+}
+
+void gb_sb_env_irradiance_up(const struct gb_environment *env, double *E)
+{
+    const int nt = 1500, np = 3000;
+    const double pi = 3.14159265358979323846;
+    E[0] = E[1] = E[2] = 0.0;
+    for (int it = 0; it < nt; it++) {
+        double th = 0.5 * pi * (it + 0.5) / nt, w = cos(th) * sin(th) * (0.5 * pi / nt) * (2.0 * pi / np);
+        for (int ip = 0; ip < np; ip++) {
+            double ph = 2.0 * pi * (ip + 0.5) / np;
+            gb_vec3 d = gb_v3((float)(sin(th) * cos(ph)), (float)cos(th), (float)(sin(th) * sin(ph)));
+            gb_vec3 l = gb_environment_eval(env, d);
+            E[0] += l.x * w;
+            E[1] += l.y * w;
+            E[2] += l.z * w;
+        }
+    }
 }

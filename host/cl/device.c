@@ -175,15 +175,21 @@ static int parse_pd(const char *spec, unsigned *p, unsigned *d)
     return 1;
 }
 
+/* spec when it is set, else GBGI_DEVICE when that is, else NULL. */
+static const char *spec_or_env(const char *spec)
+{
+    if (spec && *spec)
+        return spec;
+    const char *env = getenv("GBGI_DEVICE");
+    return env && *env ? env : NULL;
+}
+
 gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_device_id *device,
                             gb_cl_device_info *info)
 {
     cl_platform_id plats[MAX_PLATFORMS];
     cl_uint np = 0;
-    if (!spec || !*spec) {
-        const char *env = getenv("GBGI_DEVICE");
-        spec = env && *env ? env : NULL;
-    }
+    spec = spec_or_env(spec);
     gb_status st = get_platforms(plats, &np);
     if (st != GB_OK)
         return st;
@@ -236,6 +242,45 @@ gb_status gb_cl_device_find(const char *spec, cl_platform_id *platform, cl_devic
                          spec);
     return gb_errorf(GB_NO_DEVICE, "no OpenCL device matches '%s' (choose one of `gbgi devices` with --device P:D)",
                      spec);
+}
+
+gb_status gb_cl_device_rank_spec(const char *spec, unsigned local_rank, char *out, size_t size)
+{
+    spec = spec_or_env(spec);
+    snprintf(out, size, "%s", spec ? spec : "");
+    if (spec)
+        return GB_OK;
+    cl_platform_id plats[MAX_PLATFORMS];
+    cl_uint np = 0;
+    /* No platform: "" too, and the render reports it (or falls back to the host) as one
+     * process does. */
+    if (clGetPlatformIDs(MAX_PLATFORMS, plats, &np) != CL_SUCCESS || np == 0)
+        return GB_OK;
+    if (np > MAX_PLATFORMS)
+        np = MAX_PLATFORMS;
+    /* The GPUs in `gbgi devices` order, as P:D pairs; then number local_rank mod their count. */
+    unsigned gpu_p[MAX_PLATFORMS * MAX_DEVICES], gpu_d[MAX_PLATFORMS * MAX_DEVICES], gpus = 0;
+    gb_status st = GB_OK;
+    for (cl_uint p = 0; p < np; p++) {
+        cl_device_id devs[MAX_DEVICES];
+        cl_uint nd = 0;
+        if ((st = get_devices(plats[p], devs, &nd)) != GB_OK)
+            return st;
+        for (cl_uint d = 0; d < nd; d++) {
+            cl_device_type type = 0;
+            GB_CL_TRY(clGetDeviceInfo(devs[d], CL_DEVICE_TYPE, sizeof type, &type, NULL), st, fail);
+            if (type & CL_DEVICE_TYPE_GPU) {
+                gpu_p[gpus] = p;
+                gpu_d[gpus++] = d;
+            }
+        }
+    }
+    /* No GPU: the default device, shared (PoCL has one CPU device). */
+    if (gpus)
+        snprintf(out, size, "%u:%u", gpu_p[local_rank % gpus], gpu_d[local_rank % gpus]);
+    return GB_OK;
+fail:
+    return st;
 }
 
 gb_status gb_cl_context_create(const char *spec, gb_cl_context **out)

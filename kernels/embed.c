@@ -3,9 +3,10 @@
  *
  *   gb_embed OUT.c KERNEL_ROOT FILE.cl...
  *
- * Each FILE.cl (a path relative to KERNEL_ROOT) has its `#include "common/..."` lines inlined
- * recursively, each header once, with `#line N "file"` markers so that OpenCL build logs name
- * the real files and lines. The result is one string per .cl in gb_kernel_sources[]. */
+ * Each FILE.cl (a path relative to KERNEL_ROOT) has its `#include "..."` lines (headers of
+ * common/ and gbgi/, .cl parts) inlined recursively, each file once, with `#line N "file"`
+ * markers so that OpenCL build logs name the real files and lines. The result is one string per
+ * .cl in gb_kernel_sources[]. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

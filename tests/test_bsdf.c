@@ -18,7 +18,9 @@
 #include <CL/cl.h>
 
 #include "common/bsdf.h"
-#include "common/gbgi.h"
+#include "gbgi/bins.h"
+#include "gbgi/lobes.h"
+#include "gbgi/records.h"
 
 #ifdef GB_TEST_SANITIZE
 /* ASan+UBSan runs ~3x slower: fewer samples, same properties. */
@@ -513,7 +515,7 @@ static void test_bsdf_eval_wo_matches_eval(void **state)
     }
 }
 
-/* Direction bins (common/gbgi.h) only where the outgoing radiance has a direction: none for
+/* Direction bins (gbgi/bins.h) only where the outgoing radiance has a direction: none for
  * Lambert and for a default glTF dielectric (F0 0.04 over a diffuse base, ~7% glossy), k×k for
  * metals, more the narrower the lobe, and never above 8×8. */
 static void test_bsdf_bins_only_for_glossy(void **state)
@@ -811,7 +813,7 @@ static void test_bsdf_coat_consistency(void **state)
 /* A coat is a delta lobe below GB_ALPHA_DELTA: a mirror coat over a mirror, over glass or over
  * nothing is a delta BSDF; over anything rough, or rough itself, it is not. A coat is never
  * Lambert, and a coated vertex is near-specular in gbgi when its coat is narrower than the
- * threshold (common/gbgi.h). */
+ * threshold (gbgi/records.h). */
 static void test_bsdf_coat_is_delta(void **state)
 {
     (void)state;

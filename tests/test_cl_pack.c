@@ -9,10 +9,12 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include "common/gbgi.h"
 #include "common/hash.h"
 #include "common/pack.h"
 #include "common/rng.h"
+#include "gbgi/keys.h"
+#include "gbgi/params.h"
+#include "gbgi/refine.h"
 
 static void test_voxel_key_round_trips_at_limits(void **state)
 {

@@ -17,6 +17,7 @@
 
 #include "core/alloc.h"
 #include "core/log.h"
+#include "gbgi/neighbours.h"
 #include "graph/gbgi.h"
 #include "image/film.h"
 #include "image/metrics.h"
@@ -183,7 +184,7 @@ static void test_gbgi_furnace_rho_099(void **state)
  * filling the middle of the view: the radiance is still Le/(1 − ρ) everywhere, on both faces.
  * Each voxel on the sheet holds records of both faces, so this tests the coverage of light
  * samples, the records' own frames in the transfer and the turned, separately clamped indirect
- * vectors (common/gbgi.h). Measured: 1.008; 0.852 with the plain average of irradiance
+ * vectors (gbgi/cover.h, gbgi/irradiance.h). Measured: 1.008; 0.852 with the plain average of irradiance
  * vectors over differently facing records (commit c688b13), 0.904 with the coverage, own
  * frames and turned but world-direction indirect vectors. pt: 0.9996. Mean over the central
  * 12×12 pixels (all on the sheet), 32 spp at 32²; the same tolerance as the furnace at

@@ -22,7 +22,7 @@ gb_status gb_cl_graph_create(gb_cl_context *ctx, size_t local_size, const char *
 void gb_cl_graph_destroy(gb_cl_graph *g);
 
 /* As gb_cl_graph_create(), with the kernels taken from program, built by the caller from a
- * source that includes graph/graph.cl (kernels/graph/gbgi.cl does): one program build instead
+ * source that includes graph/graph.cl (kernels/gbgi/gbgi.cl does): one program build instead
  * of two, which on PoCL saves its per-build preprocessing (~35 ms a render). The graph keeps
  * its own reference to program. */
 gb_status gb_cl_graph_create_in(gb_cl_context *ctx, size_t local_size, cl_program program, gb_cl_graph **out);

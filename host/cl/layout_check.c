@@ -4,9 +4,9 @@
 #include <stddef.h>
 
 #include "common/bsdf.h"
-#include "common/gbgi.h"
 #include "common/layout.h"
 #include "common/material.h"
+#include "gbgi/params.h"
 
 _Static_assert(sizeof(gb_graph_params) == 16, "gb_graph_params is one 16-byte row");
 _Static_assert(offsetof(gb_graph_params, num_channels) == 12, "gb_graph_params layout");

@@ -5,8 +5,8 @@
 #include <stdint.h>
 
 #include "common/bsdf.h"
-#include "common/gbgi.h"
 #include "core/status.h"
+#include "gbgi/params.h"
 #include "image/film.h"
 #include "trace/render.h"
 

@@ -131,9 +131,9 @@ gb_status gb_gbgi_device_create(const gb_scene *sc, const char *spec, gb_gbgi_de
     if (st)
         goto fail;
     dev->local = local_size_setting();
-    /* One program: gbgi.cl includes the graph kernels (graph/graph.cl). */
+    /* One program: gbgi/gbgi.cl includes the round's stages and the graph kernels (graph/graph.cl). */
     const char *opts = scene_lambert_only(sc) ? "-DGB_LAMBERT_ONLY" : NULL;
-    if ((st = gb_cl_program_build(dev->ctx, "graph/gbgi.cl", opts, NULL, &dev->program)))
+    if ((st = gb_cl_program_build(dev->ctx, "gbgi/gbgi.cl", opts, NULL, &dev->program)))
         goto fail;
     if ((st = gb_cl_graph_create_in(dev->ctx, dev->local, dev->program, &dev->graph)))
         goto fail;
@@ -672,7 +672,7 @@ gb_status gb_gbgi_device_round(gb_gbgi_device *dev, const gb_records *rows, cons
     }
     rs->stage[GB_STAGE_TRANSFER] += tick(&t);
 
-    /* Light-sample coverage (common/gbgi.h), then the irradiance vectors of the linear gather. */
+    /* Light-sample coverage (gbgi/cover.h), then the irradiance vectors of the linear gather. */
     a = (arg_list){dev->k[K_COVER], 0, CL_SUCCESS};
     ARGS(&a, b[B_VOXOFF], b[B_VOXRECS], b[B_NOCT], b[B_PN], b[B_PWL], b[B_PLL]);
     arg(&a, sizeof p, &p);

@@ -4,7 +4,7 @@
 
 #include "graph/gbgi.h"
 
-/* The graph stages of a gbgi round on an OpenCL device (kernels/graph/gbgi.cl with the hash,
+/* The graph stages of a gbgi round on an OpenCL device (kernels/gbgi/gbgi.cl with the hash,
  * scan and CSR kernels of graph/graph.cl). */
 typedef struct gb_gbgi_device gb_gbgi_device;
 

@@ -6,13 +6,21 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/gbgi.h"
 #include "common/hash.h"
 #include "common/pack.h"
 #include "common/rng.h"
 #include "common/sampling.h"
 #include "core/alloc.h"
 #include "core/log.h"
+#include "gbgi/bins.h"
+#include "gbgi/cover.h"
+#include "gbgi/irradiance.h"
+#include "gbgi/keys.h"
+#include "gbgi/lobes.h"
+#include "gbgi/neighbours.h"
+#include "gbgi/params.h"
+#include "gbgi/records.h"
+#include "gbgi/refine.h"
 #include "graph/gbgi.h"
 
 void gb_graph_free(gb_graph *g)
@@ -564,7 +572,7 @@ static void add_rotated(float *dst, const float *src, int stride, const gb_graph
 
 /* Adds the sums (GI floats) of neighbour (dx, dy, dz) of voxel v, turned into v's normal frame,
  * to s where it exists, shares v's split flag and sees the light alike; as add_neighbour in
- * gbgi.cl. */
+ * gbgi/gather.cl. */
 static void add_neighbour(float *s, const float *g, const float *gi, const vox_index *x, const gb_graph *gr,
                           const float *lits, uint32_t v, int dx, int dy, int dz)
 {
@@ -600,7 +608,7 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
     }
 }
 
-/* Irradiance vectors of every voxel (common/gbgi.h): GV floats per voxel, the direct ones
+/* Irradiance vectors of every voxel (gbgi/irradiance.h): GV floats per voxel, the direct ones
  * g[GV·v + 3c + k] (light samples, ll: scaled by covered_light, of the voxel's own records),
  * the indirect ones (T, c) per channel at g[GV·v + 9 + 4c] (T, 3 floats, then c; gb_tangential):
  * continuations times L averaged over the records of its 3×3×3 neighbourhood that see the light
@@ -608,7 +616,7 @@ static void add_ring(float *s, const float *g, const float *gi, const vox_index 
  * into v's normal frame (x: the voxel index; its own alone with GB_GBGI_SHARP_INDIRECT), plus
  * the emission its own continuations found through refraction (where GB_GBGI_CHAIN_MIN records
  * found some), and g[GV·v + 21] = 1 for a mostly diffuse voxel, whose samples are weighted by the diffuse coupling g(n_v·ω) (g(cos) at each
- * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi.cl. *lits_out
+ * record's own normal for c); as gb_gbgi_irradiance and gb_gbgi_smooth in gbgi/gather.cl. *lits_out
  * gets each voxel's lit record count (gb_gbgi_record_lit) for the tent filter's same test. */
 static float *irradiance_vectors(const gb_scene *sc, const gb_records *rec, const float *ll_cov, const gb_graph *gr,
                                  const vox_index *x, uint32_t flags, float z2, float **lits_out)

@@ -6,12 +6,12 @@
 #include <stdatomic.h>
 #include <string.h>
 
-#include "common/gbgi.h"
 #include "common/pack.h"
 #include "common/rng.h"
 #include "common/sampling.h"
 #include "core/alloc.h"
 #include "core/log.h"
+#include "gbgi/records.h"
 #include "graph/gbgi.h"
 #include "trace/camera.h"
 #include "trace/lights.h"

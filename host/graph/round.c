@@ -16,6 +16,7 @@
 #include "core/progress.h"
 #include "core/signal.h"
 #include "dist/dist.h"
+#include "gbgi/neighbours.h"
 #include "graph/gbgi.h"
 #include "graph/gbgi_cl.h"
 

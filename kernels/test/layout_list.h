@@ -3,9 +3,9 @@
 #define GB_TEST_LAYOUT_LIST_H
 
 #include "common/bsdf.h"
-#include "common/gbgi.h"
 #include "common/layout.h"
 #include "common/material.h"
+#include "gbgi/params.h"
 
 /* Every struct that crosses the host/device boundary (passed by value or uploaded as an
  * array), with its fields, in one list: kernels/test/layout_probe.cl writes the device's sizes

@@ -54,8 +54,8 @@ GB_FN void gb_gbgi_cell_coords(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 leve
 
 /* The voxel grid coordinates of pos: its level and continuous cell coordinates c (the cell is
  * floor(c), its centre floor(c) + 0.5), refine levels finer than the camera distance asks for
- * (0: the voxel of DESIGN §4; a refined voxel of the disagreement test, gbgi/refine.h, is 2^-refine of
- * its size). Returns 0 when pos has no voxel (not finite, too far). */
+ * (0: the voxel of DESIGN §4; a refined voxel of the disagreement test, gbgi/refine.h, is
+ * 2^-refine of its size). Returns 0 when pos has no voxel (not finite, too far). */
 GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine, gb_u32 *level_out, float *cx,
                              float *cy, float *cz)
 {

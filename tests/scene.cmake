@@ -16,11 +16,13 @@ if(GB_FUZZ)
        ${PROJECT_SOURCE_DIR}/host/scene/*.cpp)
   add_executable(fuzz_scene fuzz/fuzz_scene.c ${GB_FUZZ_SCENE_SOURCES}
                  ${PROJECT_SOURCE_DIR}/host/core/alloc.c ${PROJECT_SOURCE_DIR}/host/core/log.c
-                 ${PROJECT_SOURCE_DIR}/host/core/file.c ${PROJECT_SOURCE_DIR}/host/core/status.c)
+                 ${PROJECT_SOURCE_DIR}/host/core/file.c ${PROJECT_SOURCE_DIR}/host/core/status.c
+                 ${PROJECT_SOURCE_DIR}/host/image/exr.c)
   target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/host
                              ${PROJECT_SOURCE_DIR}/kernels)
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined
                          -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_scene PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB Threads::Threads m)
+  target_link_libraries(fuzz_scene PRIVATE TinyGLTF::TinyGLTF PkgConfig::STB OpenEXR::OpenEXRCore
+                        Threads::Threads m)
 endif()

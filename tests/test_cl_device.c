@@ -282,13 +282,17 @@ static void test_cmd_devices_and_bench_kernels_run(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    (void)ctx;
     char *dev_argv[] = {"devices", NULL};
     assert_int_equal(gb_cmd_devices(1, dev_argv), GB_OK);
     char *bad_argv[] = {"devices", "--frobnicate", NULL};
     assert_int_equal(gb_cmd_devices(2, bad_argv), GB_USAGE);
     char *bench_bad[] = {"kernels", "--n", "12x", NULL};
     assert_int_equal(gb_cmd_bench_kernels(3, bench_bad), GB_USAGE);
+    if (gb_cl_fixture_simulated(ctx)) {
+        print_message("bench run skipped on Oclgrind: its copy bound moves 2 x 128 MiB (8M work-items, hours "
+                      "there); the graph kernels it times are checked by test_cl_hash and test_cl_scan\n");
+        return;
+    }
     /* A tiny run: checks the JSON's schema, never the figures (timings are not pass/fail). */
     char json[64];
     snprintf(json, sizeof json, "/tmp/gbgi-bench-%ld.json", (long)getpid());

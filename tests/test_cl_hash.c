@@ -176,9 +176,10 @@ static void test_voxel_insert_matches_host_random_loads(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    /* Load factors 0.25, 0.5, 0.9 of a 2^16 table; 4 records per distinct key on average. */
+    /* Load factors 0.25, 0.5, 0.9 of a 2^16 table (2^12 on Oclgrind: 4 chunks of the
+     * compaction); 4 records per distinct key on average. */
     const double loads[] = {0.25, 0.5, 0.9};
-    const uint32_t cap = 1u << 16;
+    const uint32_t cap = gb_cl_fixture_simulated(ctx) ? 1u << 12 : 1u << 16;
     for (int l = 0; l < 3; l++) {
         uint32_t distinct = (uint32_t)(loads[l] * cap);
         uint32_t n = distinct * 4u + 13u;
@@ -195,13 +196,16 @@ static void test_voxel_insert_bit_identical_across_runs_and_local_sizes(void **s
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t n = 50001, distinct = 20000; /* n is not a multiple of any local size */
+    /* n is not a multiple of any local size; a tenth of the keys and of the capacities on
+     * Oclgrind. */
+    const int sim = gb_cl_fixture_simulated(ctx);
+    const uint32_t n = sim ? 5001 : 50001, distinct = sim ? 2000 : 20000, cap = sim ? 1u << 12 : 1u << 15;
     uint64_t *keys = random_keys(n, distinct, 7);
-    result r0 = run_device(ctx, 64, keys, n, 1u << 15);
+    result r0 = run_device(ctx, 64, keys, n, cap);
     check_against_ref(keys, n, &r0);
     const size_t locals[] = {64, 1, 8, 256};
     for (int i = 0; i < 4; i++) {
-        result r = run_device(ctx, locals[i], keys, n, 1u << 15);
+        result r = run_device(ctx, locals[i], keys, n, cap);
         assert_int_equal(r.st, GB_OK);
         assert_int_equal(r.count, r0.count);
         assert_memory_equal(r.ids, r0.ids, (size_t)n * 4u);
@@ -209,7 +213,7 @@ static void test_voxel_insert_bit_identical_across_runs_and_local_sizes(void **s
         result_free(&r);
     }
     /* Other capacities (a larger table, and gb_cl_hash_unique's own size): the same ids. */
-    const uint32_t caps[] = {1u << 17, 0};
+    const uint32_t caps[] = {4u * cap, 0};
     for (int i = 0; i < 2; i++) {
         result r = run_device(ctx, 64, keys, n, caps[i]);
         assert_int_equal(r.st, GB_OK);
@@ -224,7 +228,7 @@ static void test_voxel_insert_bit_identical_across_runs_and_local_sizes(void **s
     assert_non_null(rev);
     for (uint32_t i = 0; i < n; i++)
         rev[i] = keys[n - 1u - i];
-    result r = run_device(ctx, 64, rev, n, 1u << 15);
+    result r = run_device(ctx, 64, rev, n, cap);
     assert_int_equal(r.st, GB_OK);
     assert_int_equal(r.count, r0.count);
     assert_memory_equal(r.dense, r0.dense, (size_t)r.count * 8u);
@@ -292,11 +296,22 @@ static uint32_t keys_homed(uint64_t *out, uint32_t m, uint32_t mask, uint32_t lo
     return c;
 }
 
+/* m keys, the j-th homed at slot first + j of a table of mask+1 slots (searched as keys_homed). */
+static void keys_homed_each(uint64_t *out, uint32_t m, uint32_t mask, uint32_t first)
+{
+    uint32_t c = 0;
+    for (uint32_t j = 0; j < m; j++)
+        c = keys_homed(&out[j], 1, mask, (first + j) & mask, (first + j) & mask, c);
+}
+
 static void test_voxel_insert_adversarial_keys(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t n = 20000;
+    /* On Oclgrind, where every probe is simulated: 1000 records for chains of 300 keys, and a
+     * cluster over a whole chunk without the quadratic probing (below). */
+    const int sim = gb_cl_fixture_simulated(ctx);
+    const uint32_t n = sim ? 4100 : 20000;
     uint64_t *keys = gb_malloc_array(n, sizeof *keys);
     assert_non_null(keys);
     /* All equal: one id, every record gets it. */
@@ -306,35 +321,40 @@ static void test_voxel_insert_adversarial_keys(void **state)
     check_against_ref(keys, n, &r);
     assert_int_equal(r.count, 1);
     result_free(&r);
-    /* 600 distinct keys that all hash to slot 0 of a 4096-slot table (the longest probe chain
-     * linear probing can get), each repeated; then 600 that all hash to its last slot: one
-     * cluster of 600 that wraps, all but one of its keys spilled past the end into slots
-     * 0..598. */
-    const uint32_t mask = 4095, m = 600, homes[2] = {0, mask};
+    /* 600 distinct keys (300 on Oclgrind) that all hash to slot 0 of a 4096-slot table (the
+     * longest probe chain linear probing can get), each repeated; then as many that all hash to
+     * its last slot: one cluster that wraps, all but one of its keys spilled past the end into
+     * slots 0, 1, ... */
+    const uint32_t mask = 4095, m = sim ? 300 : 600, homes[2] = {0, mask}, nm = sim ? 1000 : n;
     for (int h = 0; h < 2; h++) {
         keys_homed(keys, m, mask, homes[h], homes[h], 0);
-        for (uint32_t i = m; i < n; i++)
+        for (uint32_t i = m; i < nm; i++)
             keys[i] = keys[(i * 7919u) % m];
-        r = run_device(ctx, 64, keys, n, mask + 1u);
-        check_against_ref(keys, n, &r);
+        r = run_device(ctx, 64, keys, nm, mask + 1u);
+        check_against_ref(keys, nm, &r);
         assert_int_equal(r.count, m);
         result_free(&r);
     }
     /* 2100 keys homed at slot 0 of an 8192-slot table, with 2000 random ones: the cluster from
      * slot 0 covers the compaction's whole second chunk of 1024 slots (a chunk that owns no
      * cluster start) and runs into the third, and the random keys make short clusters beside
-     * it in the chunks' vector path. */
+     * it in the chunks' vector path. On Oclgrind 1100 keys homed one at each slot from 1023,
+     * the first chunk's last, cover the second chunk the same way, with 500 random keys and
+     * no repeated records. */
     {
-        const uint32_t mask2 = 8191, m2 = 2100, extra = 2000;
-        keys_homed(keys, m2, mask2, 0, 0, 0);
+        const uint32_t mask2 = 8191, m2 = sim ? 1100 : 2100, extra = sim ? 500 : 2000, used = sim ? m2 + extra : n;
+        if (sim)
+            keys_homed_each(keys, m2, mask2, 1023);
+        else
+            keys_homed(keys, m2, mask2, 0, 0, 0);
         uint64_t *rnd = random_keys(extra, extra, 31);
         for (uint32_t i = 0; i < extra; i++)
             keys[m2 + i] = rnd[i];
         gb_free(rnd);
-        for (uint32_t i = m2 + extra; i < n; i++)
+        for (uint32_t i = m2 + extra; i < used; i++)
             keys[i] = keys[(i * 7919u) % (m2 + extra)];
-        r = run_device(ctx, 64, keys, n, mask2 + 1u);
-        check_against_ref(keys, n, &r);
+        r = run_device(ctx, 64, keys, used, mask2 + 1u);
+        check_against_ref(keys, used, &r);
         result_free(&r);
     }
     gb_free(keys);
@@ -435,7 +455,7 @@ static void test_edge_insert_matches_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t n = 30011, nv = 700;
+    const uint32_t n = gb_cl_fixture_simulated(ctx) ? 3001 : 30011, nv = 700; /* a tenth on Oclgrind */
     uint32_t *src = gb_malloc_array(n, 4), *dst = gb_malloc_array(n, 4);
     uint64_t *keys = gb_malloc_array(n, 8), *dev_keys = gb_malloc_array(n, 8);
     assert_non_null(src);

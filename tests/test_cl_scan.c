@@ -29,10 +29,16 @@ static void test_scan_matches_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    /* Sizes around tile boundaries (local 64 × 16 items = 1024) and a three-level size. */
-    const uint32_t sizes[] = {0, 1, 2, 63, 1023, 1024, 1025, 4097, 100003, (1u << 20) + 7u};
+    /* Sizes around tile boundaries (a tile is local × GB_SCAN_ITEMS: 1024 at local 8) and a
+     * three-level size (at local 8). On Oclgrind sizes up to 20000: several tiles at local 64,
+     * two levels at local 8, three at local 1, which runs them all there. */
+    const int sim = gb_cl_fixture_simulated(ctx);
+    const uint32_t sizes_pocl[] = {0, 1, 2, 63, 1023, 1024, 1025, 4097, 100003, (1u << 20) + 7u};
+    const uint32_t sizes_sim[] = {0, 1, 2, 63, 1023, 1024, 1025, 4097, 8193, 20000};
+    const uint32_t *sizes = sim ? sizes_sim : sizes_pocl;
+    _Static_assert(sizeof sizes_sim == sizeof sizes_pocl, "as many sizes on both");
     const size_t locals[] = {64, 8, 256, 1};
-    uint32_t maxn = (1u << 20) + 7u;
+    uint32_t maxn = sim ? 20000u : (1u << 20) + 7u;
     uint32_t *in = gb_malloc_array(maxn, 4), *ref = gb_malloc_array(maxn, 4), *out = gb_malloc_array(maxn, 4);
     assert_non_null(in);
     assert_non_null(ref);
@@ -42,9 +48,9 @@ static void test_scan_matches_host(void **state)
     for (int l = 0; l < 4; l++) {
         gb_cl_graph *g = NULL;
         assert_int_equal(gb_cl_graph_create(ctx, locals[l], NULL, &g), GB_OK);
-        for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        for (size_t s = 0; s < sizeof sizes_pocl / sizeof sizes_pocl[0]; s++) {
             uint32_t n = sizes[s];
-            if (locals[l] == 1 && n > 5000)
+            if (locals[l] == 1 && n > 5000 && !sim)
                 continue; /* a local size of 1 is only a correctness case */
             cl_mem a = upload(ctx, in, (size_t)n * 4u), b = NULL;
             assert_int_equal(gb_cl_buffer_create(ctx, CL_MEM_READ_WRITE, (size_t)n * 4u, NULL, &b), GB_OK);
@@ -99,12 +105,14 @@ static void check_csr(gb_cl_context *ctx, gb_cl_graph *g, const uint32_t *seg, u
 }
 
 /* The partition into buckets and the per-bucket counting sort (graph/csr.cl): inputs of many
- * chunks and buckets, and the shapes that stress them (seg has room for 300007 ids). */
-static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg)
+ * chunks and buckets, and the shapes that stress them (seg has room for n ids). n = 300007,
+ * ns = 150001, pow2 = 65536 and sparse = 400009 on PoCL; on Oclgrind a quarter of that or less
+ * (70001, 35001, 16384, 80021), still several buckets over many chunks. */
+static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg, uint32_t n, uint32_t ns,
+                              uint32_t pow2, uint32_t sparse)
 {
-    const uint32_t n = 300007, ns = 150001;
-    /* Half the ids in record order, half at random: about two items per segment, 19 buckets
-     * over 147 chunks; some items without a segment. */
+    /* Half the ids in record order, half at random: about two items per segment (19 buckets
+     * over 147 chunks on PoCL, 3 over 69 on Oclgrind); some items without a segment. */
     for (uint32_t i = 0; i < n; i++) {
         uint64_t r = gb_mix64(i + 77u);
         seg[i] = (r & 1u) ? (i / 2u) % ns : (uint32_t)((r >> 8) % ns);
@@ -129,8 +137,8 @@ static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg)
     /* Sorted and reversed ids; a power-of-two segment count, whose "none" key starts a bucket
      * of its own. */
     for (uint32_t i = 0; i < n; i++)
-        seg[i] = (uint32_t)((uint64_t)i * 65536u / n);
-    check_csr(ctx, g, seg, n, 65536);
+        seg[i] = (uint32_t)((uint64_t)i * pow2 / n);
+    check_csr(ctx, g, seg, n, pow2);
     for (uint32_t i = 0; i < n; i++)
         seg[i] = (uint32_t)((uint64_t)(n - 1u - i) * ns / n);
     check_csr(ctx, g, seg, n, ns);
@@ -141,22 +149,25 @@ static void check_csr_buckets(gb_cl_context *ctx, gb_cl_graph *g, uint32_t *seg)
     /* Fewer items than one chunk over many sparse segments (several buckets, one chunk), and a
      * few items over several chunks. */
     for (uint32_t i = 0; i < n; i++)
-        seg[i] = (uint32_t)(gb_mix64(i + 9u) % 400009u);
-    check_csr(ctx, g, seg, 500, 400009);
-    check_csr(ctx, g, seg, 5000, 400009);
+        seg[i] = (uint32_t)(gb_mix64(i + 9u) % sparse);
+    check_csr(ctx, g, seg, 500, sparse);
+    check_csr(ctx, g, seg, 5000, sparse);
 }
 
 static void test_csr_build_matches_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t n = 40009, ns = 3001;
-    uint32_t *seg = gb_malloc_array(300007, 4);
+    /* On Oclgrind a tenth of the items and segments, two of the local sizes, and the bucket
+     * shapes at a smaller size, at the first. */
+    const int sim = gb_cl_fixture_simulated(ctx);
+    const uint32_t n = sim ? 4001 : 40009, ns = sim ? 301 : 3001, bucket_n = sim ? 70001 : 300007;
+    uint32_t *seg = gb_malloc_array(bucket_n, 4);
     assert_non_null(seg);
     /* The CSR kernels run in work-groups of one whatever the graph's local size: the results
      * must not depend on it either way. */
-    const size_t locals[] = {64, 8, 256, 1};
-    for (int l = 0; l < 4; l++) {
+    const size_t locals[] = {64, 1, 8, 256};
+    for (int l = 0; l < (sim ? 2 : 4); l++) {
         gb_cl_graph *g = NULL;
         assert_int_equal(gb_cl_graph_create(ctx, locals[l], NULL, &g), GB_OK);
         /* Random segments, some items without one. */
@@ -172,7 +183,10 @@ static void test_csr_build_matches_host(void **state)
         /* Empty input, one item, one segment. */
         check_csr(ctx, g, seg, 0, ns);
         check_csr(ctx, g, seg, 1, 18);
-        check_csr_buckets(ctx, g, seg);
+        if (sim && l == 0)
+            check_csr_buckets(ctx, g, seg, bucket_n, 35001, 16384, 80021);
+        else if (!sim)
+            check_csr_buckets(ctx, g, seg, bucket_n, 150001, 65536, 400009);
         gb_cl_graph_destroy(g);
     }
     gb_free(seg);
@@ -192,8 +206,10 @@ static void test_csr_build_rejects_bad_segment(void **state)
     gb_cl_buffer_release(ctx, &ib);
     gb_cl_buffer_release(ctx, &ob);
     gb_cl_buffer_release(ctx, &sb);
-    /* An id just out of range, and one far out, among many buckets (the partition's check). */
-    const uint32_t n = 100003, ns = 50001;
+    /* An id just out of range, and one far out, among many buckets (the partition's check: 4
+     * buckets on PoCL, 2 at the size used on Oclgrind). */
+    const int sim = gb_cl_fixture_simulated(ctx);
+    const uint32_t n = sim ? 40003 : 100003, ns = sim ? 20001 : 50001;
     uint32_t *big = gb_malloc_array(n, 4);
     assert_non_null(big);
     for (uint32_t i = 0; i < n; i++)
@@ -238,7 +254,8 @@ static void test_segmented_sum_bit_identical_to_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t n = 30001, ns = 1200, C = 3;
+    const int sim = gb_cl_fixture_simulated(ctx); /* a tenth of the items on Oclgrind */
+    const uint32_t n = sim ? 3001 : 30001, ns = sim ? 120 : 1200, C = 3;
     uint32_t *seg = gb_malloc_array(n, 4), *offs = gb_malloc_array(ns + 1u, 4), *items = gb_malloc_array(n, 4);
     float *values = gb_malloc_array((size_t)n * C, 4), *ref = gb_malloc_array((size_t)ns * C, 4);
     float *out = gb_malloc_array((size_t)ns * C, 4), *out2 = gb_malloc_array((size_t)ns * C, 4);
@@ -291,7 +308,7 @@ static void test_transfer_sweep_matches_host(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    const uint32_t nv = 2001, B = 3, deg_max = 9;
+    const uint32_t nv = gb_cl_fixture_simulated(ctx) ? 401 : 2001, B = 3, deg_max = 9; /* fewer on Oclgrind */
     uint32_t *offs = gb_malloc_array(nv + 1u, 4);
     assert_non_null(offs);
     offs[0] = 0;

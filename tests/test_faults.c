@@ -71,7 +71,9 @@ static void test_faults_every_allocation_ends_cleanly(void **state)
 {
     gb_cl_context *ctx;
     GB_CL_FIXTURE(state, ctx);
-    (void)ctx;
+    /* On Oclgrind, where a render of this test takes about 1.5 s, every 7th allocation fails
+     * in turn (the host's handling of each is checked on PoCL, with LeakSanitizer in asan). */
+    const long stride = gb_cl_fixture_simulated(ctx) ? 7 : 1;
     run_result clean = render_once(0);
     assert_int_equal(clean.st, GB_OK);
     assert_int_equal(clean.spp, 3);
@@ -79,7 +81,9 @@ static void test_faults_every_allocation_ends_cleanly(void **state)
     printf("a clean render makes %ld allocations\n", n);
     assert_true(n > 20);
     int ok = 0, nomem = 0, oom = 0;
-    for (long k = 1; k <= n; k++) {
+    if (stride > 1)
+        printf("on Oclgrind: failing one in %ld of them\n", stride);
+    for (long k = 1; k <= n; k += stride) {
         run_result r = render_once(k);
         if (r.st == GB_OK) {
             /* The failure fell on an allocation the render can do without (a device OOM that
@@ -95,9 +99,9 @@ static void test_faults_every_allocation_ends_cleanly(void **state)
                      gb_log_last_error());
         }
     }
-    printf("failing each of %ld allocations: %d completed (round halved or cache skipped), %d NOMEM, %d "
+    printf("failing %ld allocations in turn: %d completed (round halved or cache skipped), %d NOMEM, %d "
            "DEVICE_OOM\n",
-           n, ok, nomem, oom);
+           (n + stride - 1) / stride, ok, nomem, oom);
     assert_true(nomem > 0);
     assert_true(oom > 0);
     assert_true(ok > 0); /* some device OOM inside a 2-spp round was absorbed by halving it */

@@ -45,9 +45,34 @@ static void gbgi_defaults(gb_gbgi_opts *g)
         GB_CL_FIXTURE(state, ctx_);                                            \
         (void)ctx_;                                                            \
     } while (0)
+/* Nonzero on Oclgrind (gb_cl_fixture_simulated), where a gbgi render takes about 5 ms a sample
+ * with the checks of tools/oclgrind-check.sh: the exact tests below render smaller there. */
+static int simulated(void **state)
+{
+    return *state && gb_cl_fixture_simulated(((const gb_cl_fixture *)*state)->ctx);
+}
 #else
 #define NEED_DEVICE(state) (void)(state)
+static int simulated(void **state)
+{
+    (void)state;
+    return 0;
+}
 #endif
+
+/* A statistical test (means, errors against references, at the sizes and spp its thresholds
+ * were set for): skipped on Oclgrind, saying why, since at those sizes it would take hours
+ * there and smaller ones would void its thresholds. The kernels it launches are checked there
+ * by the exact tests of this file. */
+#define NEED_DEVICE_STATISTICAL(state)                                                                        \
+    do {                                                                                                      \
+        NEED_DEVICE(state);                                                                                   \
+        if (simulated(state)) {                                                                               \
+            print_message("skipped on Oclgrind: statistical, its thresholds need its sizes and spp, hours "  \
+                          "there; its kernels are checked by the exact tests\n");                             \
+            skip();                                                                                           \
+        }                                                                                                     \
+    } while (0)
 
 static void base_opts(gb_render_opts *o, int w, int h, uint32_t spp, int depth, uint64_t seed)
 {
@@ -179,13 +204,13 @@ static void gbgi_furnace(float rho, double tol)
 
 static void test_gbgi_furnace_rho_09(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gbgi_furnace(0.9f, 0.02);
 }
 
 static void test_gbgi_furnace_rho_099(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gbgi_furnace(0.99f, 0.05);
 }
 
@@ -200,7 +225,7 @@ static void test_gbgi_furnace_rho_099(void **state)
  * ρ = 0.9 (2%). */
 static void test_gbgi_furnace_corrugated(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     const float eye[3] = {0, 0, 0.9f}, fwd[3] = {0, 0, -1};
     float *rgb = furnace_image(0.9f, eye, fwd, 32, 32, 5, 1, NULL);
     double sum = 0.0;
@@ -230,7 +255,7 @@ static gb_scene *cornell(void)
  * 6.3e-3 without (0.51), means 0.5002 and 0.4998. */
 static void test_gbgi_ring_lowers_error_under_sky(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = gb_sb_new();
     uint32_t ground = gb_sb_add_material(s, gb_sb_lambert(0.5f, 0.5f, 0.5f, 0, 0, 0, 0));
     uint32_t sky = gb_sb_add_material(s, gb_sb_lambert(0, 0, 0, 1.0f, 1.0f, 1.0f, 0));
@@ -275,7 +300,7 @@ static void test_gbgi_ring_lowers_error_under_sky(void **state)
  * shares moves gbgi's relMSE by 3× from seed to seed. */
 static void test_gbgi_cornell_beats_pt_at_equal_spp(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     const int w = 32, h = 32, seeds = 6;
     gb_render_opts o;
@@ -328,7 +353,7 @@ static gb_scene *cornell_plastic(void)
  * voxel's normal, so the image means agree; measured 0.04% apart on this scene, bound 2%. */
 static void test_gbgi_split_gather_matches_exact(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell_plastic();
     const int w = 32, h = 32;
     gb_render_opts o;
@@ -356,7 +381,7 @@ static void test_gbgi_split_gather_matches_exact(void **state)
  * 0.014–0.031; RMSE 0.13–0.16 against 0.04–0.09). */
 static void test_gbgi_camera_samples_lower_error(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     const int w = 32, h = 32;
     gb_render_opts o;
@@ -395,7 +420,7 @@ static void test_gbgi_camera_samples_lower_error(void **state)
  * spread by 1.1% (the light's bright pixels dominate); the bound is 2%. */
 static void test_gbgi_tiny_voxels_match_pt_mean(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     gb_render_opts o;
     base_opts(&o, 16, 16, 1024, 32, 3);
@@ -418,8 +443,9 @@ static void test_gbgi_deterministic_across_threads(void **state)
 {
     NEED_DEVICE(state);
     gb_scene *s = cornell();
+    const int w = simulated(state) ? 8 : 24, h = simulated(state) ? 6 : 17; /* smaller on Oclgrind */
     gb_render_opts o;
-    base_opts(&o, 24, 17, 4, 32, 9);
+    base_opts(&o, w, h, 4, 32, 9);
     gb_gbgi_opts g;
     gbgi_defaults(&g);
     g.round_spp = 2;
@@ -427,7 +453,7 @@ static void test_gbgi_deterministic_across_threads(void **state)
     float *a = render(s, &o, &g, NULL);
     o.threads = 2;
     float *b = render(s, &o, &g, NULL);
-    assert_memory_equal(a, b, sizeof(float) * 3 * 24 * 17);
+    assert_memory_equal(a, b, sizeof(float) * 3 * w * h);
     free(a);
     free(b);
     gb_scene_free(s);
@@ -480,7 +506,7 @@ static double max_of(const float *rgb, int n)
 #endif
 static void test_gbgi_specular_scene_close_to_pt(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell_specular();
     const int w = 24, h = 24;
     gb_render_opts o;
@@ -513,7 +539,7 @@ static void test_gbgi_specular_scene_close_to_pt(void **state)
  * samples across ω_o through the gather made fireflies: 4.6× pt's. */
 static void test_gbgi_metal_room_below_pt(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     gb_material metal = gb_sb_lambert(0.9f, 0.8f, 0.6f, 0, 0, 0, 0);
     metal.metallic = 1.0f;
@@ -560,7 +586,7 @@ static void test_gbgi_metal_room_below_pt(void **state)
  * within a factor 2 (smaller rounds share fewer samples). */
 static void test_gbgi_rounds_within_budget(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     const int w = 24, h = 24;
     gb_render_opts o;
@@ -706,6 +732,12 @@ static void test_gbgi_auto_voxel_scale(void **state)
 static void test_gbgi_default_voxel_scale_applied(void **state)
 {
     NEED_DEVICE(state);
+    if (simulated(state)) {
+        print_message("skipped on Oclgrind: the voxel scales differ only from 96^2 on and the second rule "
+                      "needs 64 spp (40000 samples, minutes there); its kernels are checked by the other exact "
+                      "tests\n");
+        skip();
+    }
     gb_scene *s = cornell();
     const int w = 96, h = 96; /* at 32² 2 px is already the largest level (a 32nd of the scene) */
     gb_render_opts o;
@@ -745,8 +777,9 @@ static void test_gbgi_resume_equals_uninterrupted(void **state)
     int fd = mkstemp(ckpt);
     assert_true(fd >= 0);
     close(fd);
+    const int w = simulated(state) ? 8 : 20, h = simulated(state) ? 6 : 14; /* smaller on Oclgrind */
     gb_render_opts o;
-    base_opts(&o, 20, 14, 8, 32, 21);
+    base_opts(&o, w, h, 8, 32, 21);
     gb_gbgi_opts g;
     gbgi_defaults(&g);
     g.round_spp = 2;
@@ -760,7 +793,7 @@ static void test_gbgi_resume_equals_uninterrupted(void **state)
     gb_gbgi_stats gs;
     float *resumed = render(s, &o, &g, &gs);
     assert_int_equal(gs.rounds, 4);
-    assert_memory_equal(full, resumed, sizeof(float) * 3 * 20 * 14);
+    assert_memory_equal(full, resumed, sizeof(float) * 3 * w * h);
     remove(ckpt);
     free(full);
     free(part);
@@ -793,21 +826,22 @@ static void test_gbgi_hard_cases(void **state)
     gb_sb_camera(s, cam, fwd, up, 0.8f);
     gb_sb_finish(s);
     double le_max = 1.7e6, bound = le_max / (1.0 - 0.99);
+    const int res = simulated(state) ? 8 : 16, npx = res * res; /* smaller on Oclgrind */
     for (int cam_i = 0; cam_i < 2; cam_i++) {
         gb_render_opts o;
-        base_opts(&o, 16, 16, 8, 64, 5);
+        base_opts(&o, res, res, simulated(state) ? 2 : 8, 64, 5);
         o.camera = cam_i;
         float *pt = render(s, &o, NULL, NULL);
         gb_gbgi_opts g;
         gbgi_defaults(&g);
-        g.round_spp = 8;
+        g.round_spp = o.spp;
         float *gi = render(s, &o, &g, NULL);
-        printf("hard case camera %d: max pixel pt %.4g gbgi %.4g (bound %.4g)\n", cam_i, max_of(pt, 256),
-               max_of(gi, 256), bound);
-        assert_true(all_finite(pt, 256));
-        assert_true(all_finite(gi, 256));
-        assert_true(max_of(pt, 256) <= bound);
-        assert_true(max_of(gi, 256) <= 1.5 * bound);
+        printf("hard case camera %d: max pixel pt %.4g gbgi %.4g (bound %.4g)\n", cam_i, max_of(pt, npx),
+               max_of(gi, npx), bound);
+        assert_true(all_finite(pt, npx));
+        assert_true(all_finite(gi, npx));
+        assert_true(max_of(pt, npx) <= bound);
+        assert_true(max_of(gi, npx) <= 1.5 * bound);
         free(pt);
         free(gi);
     }
@@ -837,7 +871,7 @@ static void transform_scene(gb_scene *s, float scale, float offset)
  * area (a tiny bright light) give no NaN or Inf in either integrator. */
 static void test_gbgi_far_offset_and_tiny_triangles(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *a = cornell(), *b = cornell();
     transform_scene(a, 100.0f, 0.0f);
     transform_scene(b, 100.0f, 1e5f);
@@ -880,16 +914,19 @@ static void test_gbgi_far_offset_and_tiny_triangles(void **state)
 static void test_gbgi_any_scale_same_image(void **state)
 {
     NEED_DEVICE(state);
+    /* On Oclgrind gbgi only (pt does not use the device) and the exact scalings only (the moved
+     * box agrees within noise), at 8×8 and 2 spp. */
+    const int sim = simulated(state), res = sim ? 8 : 24, npx = res * res;
     gb_render_opts o;
-    base_opts(&o, 24, 24, 16, 32, 7);
+    base_opts(&o, res, res, sim ? 2 : 16, 32, 7);
     gb_gbgi_opts g;
     gbgi_defaults(&g);
-    g.round_spp = 16;
-    for (int mode = 0; mode < 2; mode++) {
+    g.round_spp = o.spp;
+    for (int mode = sim; mode < 2; mode++) {
         gb_scene *a = cornell();
         float *ia = render(a, &o, mode ? &g : NULL, NULL);
         const float scales[2] = {0x1p-10f, 0x1p10f};
-        for (int k = 0; k < 3; k++) {
+        for (int k = 0; k < (sim ? 2 : 3); k++) {
             gb_scene *b = cornell();
             if (k < 2)
                 transform_scene(b, scales[k], 0.0f);
@@ -897,11 +934,11 @@ static void test_gbgi_any_scale_same_image(void **state)
                 transform_scene(b, 1.0f, 64.0f);
             float *ib = render(b, &o, mode ? &g : NULL, NULL);
             gb_metrics mt;
-            gb_metrics_compute(ib, ia, 24, 24, &mt);
+            gb_metrics_compute(ib, ia, res, res, &mt);
             double r = mt.relmse, m = mt.mean_ratio;
             printf("%s, %s: relMSE %.3g, mean ratio %.5f\n", mode ? "gbgi" : "pt",
                    k == 0 ? "scale 2^-10" : k == 1 ? "scale 2^10" : "moved by 64", r, m);
-            assert_true(all_finite(ib, 24 * 24));
+            assert_true(all_finite(ib, npx));
             if (k < 2) {
                 assert_true(r < 1e-6);
                 assert_true(fabs(m - 1.0) < 1e-4);
@@ -922,7 +959,7 @@ static void test_gbgi_any_scale_same_image(void **state)
  * still left at 64 spp). */
 static void test_gbgi_progressive_error_keeps_falling(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     gb_scene *s = cornell();
     const int w = 24, h = 24;
     gb_render_opts o;
@@ -957,18 +994,19 @@ static void test_gbgi_same_image_for_any_work_group_size(void **state)
 {
     NEED_DEVICE(state);
     gb_scene *s = cornell_specular();
+    const int w = simulated(state) ? 10 : 20, h = simulated(state) ? 8 : 16; /* smaller on Oclgrind */
     gb_render_opts o;
-    base_opts(&o, 20, 16, 4, 32, 61);
+    base_opts(&o, w, h, simulated(state) ? 2 : 4, 32, 61);
     gb_gbgi_opts g;
     gbgi_defaults(&g);
-    g.round_spp = 4;
+    g.round_spp = o.spp;
     g.glossy_voxels = 1;
     setenv("GBGI_LOCAL_SIZE", "16", 1);
     float *a = render(s, &o, &g, NULL);
     setenv("GBGI_LOCAL_SIZE", "128", 1);
     float *b = render(s, &o, &g, NULL);
     unsetenv("GBGI_LOCAL_SIZE");
-    assert_memory_equal(a, b, sizeof(float) * 3 * 20 * 16);
+    assert_memory_equal(a, b, sizeof(float) * 3 * w * h);
     free(a);
     free(b);
     gb_scene_free(s);
@@ -982,25 +1020,32 @@ static void test_gbgi_same_image_for_any_work_group_size(void **state)
 static void test_gbgi_device_matches_host(void **state)
 {
     NEED_DEVICE(state);
-    const int w = 32, h = 24;
-    for (int run = 0; run < 5; run++) {
+    const int w = simulated(state) ? 10 : 32, h = simulated(state) ? 8 : 24; /* smaller on Oclgrind */
+    for (int run = 0; run < 7; run++) {
         /* The specular scene, with camera-only samples (--aa 3), the split gather, the
          * specular scene's glossy metal floor voxelised (--glossy-voxels: direction bins and the
          * sample-by-sample gather), and the plastic box under a ceiling-sized light (its light
-         * samples averaged as bounce light, GB_REC_WIDE_LIGHT). */
-        gb_scene *s = run == 2 || run == 4 ? cornell_plastic() : cornell_specular();
+         * samples averaged as bounce light, GB_REC_WIDE_LIGHT); then the options that take the
+         * kernels' other branches: the specular scene with --exact-gather, --voxel-filter box
+         * and --no-indirect-ring, and the Lambertian box (its own program) with
+         * --sharp-indirect and --voxel-refine 0. */
+        gb_scene *s = run == 2 || run == 4 ? cornell_plastic() : run == 6 ? cornell() : cornell_specular();
         if (run == 4) {
             gb_material panel = gb_sb_lambert(0.5f, 0.5f, 0.5f, 2.0f, 2.0f, 2.0f, 0);
             s->tri_material[2] = s->tri_material[3] = gb_sb_add_material(s, panel); /* the ceiling */
         }
         uint32_t aa = run == 1 ? 3u : 1u;
         gb_render_opts o;
-        base_opts(&o, w, h, 8, 32, 77);
+        base_opts(&o, w, h, simulated(state) ? 4 : 8, 32, 77);
         gb_gbgi_opts g;
         gbgi_defaults(&g);
-        g.round_spp = 8;
+        g.round_spp = o.spp;
         g.aa = aa;
         g.glossy_voxels = run == 3;
+        g.exact_gather = g.box_filter = g.no_ring = run == 5;
+        g.sharp_indirect = run == 6;
+        if (run == 6)
+            g.refine = 0;
         gb_gbgi_stats gd, gh;
         float *dev = render(s, &o, &g, &gd);
         g.host_only = 1;

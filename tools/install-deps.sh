@@ -8,6 +8,6 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config clang libclang-rt-14-dev \
-  pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo \
+  pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo oclgrind \
   libembree-dev libopenexr-dev libtinygltf-dev libstb-dev libcmocka-dev >/dev/null
 echo "gbgi: dependencies installed"

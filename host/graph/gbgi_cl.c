@@ -267,8 +267,8 @@ fail:
 /* Slots for a round's voxel or edge table of n keys: 3× the previous round's distinct keys per
  * key times n (distinct keys grow at most linearly with the records, so the load stays near
  * 1/3 or below; a full table is retried larger by gb_cl_hash_unique, and a retry costs about
- * one pass, since the insert kernel stops probing once the table is full), else first_guess,
- * and never more than the 2n that holds every key at load ≤ 0.5. */
+ * one pass, since each key stops probing within 64 probes once the table is full), else
+ * first_guess, and never more than the 2n that holds every key at load ≤ 0.5. */
 static uint32_t table_capacity(uint32_t last, uint32_t last_n, uint32_t n, uint64_t first_guess)
 {
     uint64_t most = 2ull * n, want = last && last_n ? 3ull * last * n / last_n : first_guess, cap = 1024;

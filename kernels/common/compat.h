@@ -13,7 +13,15 @@
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
 
 #define GB_DEVICE 1
+/* tools/oclgrind-check.sh builds the kernels with -DGB_OCLGRIND=1 (oclgrind --build-options).
+ * Oclgrind's own optimiser (-Oz) inlines a function that has one call, and marks the struct it
+ * returns (the noalias sret argument) with llvm.experimental.noalias.scope.decl, an intrinsic
+ * Oclgrind 21.10 cannot run: there, no helper is inlined but those that must be. */
+#if defined(GB_OCLGRIND)
+#define GB_FN static inline __attribute__((noinline))
+#else
 #define GB_FN static inline
+#endif
 /* A helper the compiler must inline: PoCL's clang kept gbgi.cl's add_neighbour, called from two
  * loops, out of line, its accumulators passed through memory (27% of a render's samples in
  * perf at 512², 1 spp); inlined, gb_gbgi_smooth is ~12% faster. Other compilers decide. */

@@ -472,7 +472,12 @@ GB_FN int gb_gbgi_voxel_cell(const gb_gbgi_params *p, gb_vec3 pos, gb_u32 refine
         gb_u32 l = level + step;
         level = (l <= GB_PACK_LEVEL_MAX && c * gb_pow2f(2 * (int)(l - 1u)) < t2) ? l : level;
     }
-    level = level > refine ? level - refine : 0u;
+    /* level - refine, or 0 (level is at most GB_PACK_LEVEL_MAX): in int, with refine clamped,
+     * not as level > refine ? level - refine : 0u, which clang turns into llvm.usub.sat, an
+     * intrinsic Oclgrind cannot run. */
+    gb_u32 steps = refine < GB_PACK_LEVEL_MAX ? refine : GB_PACK_LEVEL_MAX;
+    gb_i32 finer = (gb_i32)level - (gb_i32)steps;
+    level = finer > 0 ? (gb_u32)finer : 0u;
     gb_gbgi_cell_coords(p, pos, level, cx, cy, cz);
     *level_out = level;
     return gb_fabsf(*cx) < 1e9f && gb_fabsf(*cy) < 1e9f && gb_fabsf(*cz) < 1e9f;

@@ -3,6 +3,7 @@
 #define GB_COMMON_HASH_H
 
 #include "common/compat.h"
+#include "common/layout.h"
 #include "common/pack.h"
 
 /* Slot hash of the 64-bit keys: the MurmurHash3 finaliser (fmix64), whose avalanche spreads the
@@ -184,22 +185,26 @@ GB_FN void gb_hash_chunk_assign(const GB_GLOBAL gb_u64 *table, gb_u32 mask, gb_u
 #if GB_DEVICE
 /* Inserts key into an open-addressing table of mask+1 slots (linear probing, 64-bit CAS).
  * Returns the slot now holding key, or GB_ID_NONE when every slot was probed without finding key
- * or an empty slot (the table is full): the caller raises the overflow flag. A key never occupies
- * two slots: a thread only moves on past a slot holding another key, and slots never empty. The
- * loop is bounded by the capacity, so a full table cannot hang. */
-GB_FN gb_u32 gb_hash_insert_key(__global gb_u64 *table, gb_u32 mask, gb_u64 key)
+ * or an empty slot (the table is full), or when status shows that another key found it full:
+ * the caller raises the overflow flag. A key never occupies two slots: a thread only moves on
+ * past a slot holding another key, and slots never empty. Every probe is the CAS itself, which
+ * returns what the slot held: a plain read first (to skip the atomic where the key is there
+ * already) would race with other work-items' CAS on that slot, and a device that reads 64 bits
+ * as two halves could see half a key there, move on and insert the key twice. The loop is
+ * bounded by the capacity, so a full table cannot hang; every 64 probes it reads status (with
+ * an atomic, for the same reason), so that once the table is full, which voids the pass (the
+ * host retries larger), each key stops within 64 probes: a too-small table costs about one
+ * pass, not one per key. */
+GB_FN gb_u32 gb_hash_insert_key(__global gb_u64 *table, gb_u32 mask, gb_u64 key, __global gb_u32 *status)
 {
     gb_u32 slot = gb_hash_slot(key, mask);
     for (gb_u32 probe = 0; probe <= mask; probe++) {
-        gb_u64 cur = ((volatile __global gb_u64 *)table)[slot];
-        if (cur == key)
+        gb_u64 cur = atom_cmpxchg((volatile __global gb_u64 *)&table[slot], GB_KEY_EMPTY, key);
+        if (cur == GB_KEY_EMPTY || cur == key)
             return slot;
-        if (cur == GB_KEY_EMPTY) {
-            cur = atom_cmpxchg((volatile __global gb_u64 *)&table[slot], GB_KEY_EMPTY, key);
-            if (cur == GB_KEY_EMPTY || cur == key)
-                return slot;
-        }
         slot = (slot + 1u) & mask;
+        if ((probe & 63u) == 63u && atomic_or(status, 0u) != GB_KERR_OK)
+            return GB_ID_NONE;
     }
     return GB_ID_NONE;
 }

@@ -85,4 +85,24 @@ GB_FN gb_vec3 gb_frame_to_world(gb_frame f, gb_vec3 v)
     return gb_vec3_add(gb_vec3_add(gb_vec3_scale(f.s, v.x), gb_vec3_scale(f.t, v.y)), gb_vec3_scale(f.n, v.z));
 }
 
+#if GB_DEVICE
+/* Sums of a vector's lanes, in the order written, read back from private memory. Written as
+ * lane reads (v.x + v.y), clang's vector combining turns them into shufflevectors with
+ * undefined mask lanes, on which Oclgrind 21.10's --uninitialized check reads 4 GiB past the
+ * operand and crashes (tools/oclgrind-check.sh); to Oclgrind vstore4 is an opaque call. PoCL
+ * inlines it into the same lane reads. */
+GB_FN uint gb_uint4_sum(uint4 v)
+{
+    uint a[4];
+    vstore4(v, 0, a);
+    return a[0] + a[1] + a[2] + a[3];
+}
+GB_FN float gb_float4_sum3(float4 v)
+{
+    float a[4];
+    vstore4(v, 0, a);
+    return a[0] + a[1] + a[2];
+}
+#endif
+
 #endif

@@ -33,6 +33,10 @@ GB_FN gb_vec3 ld4(const __global float4 *a, uint i)
     float4 v = a[i];
     return gb_v3(v.x, v.y, v.z);
 }
+/* (v, w) as a float4, to store. A function, out of line under Oclgrind (GB_FN): Oclgrind turns
+ * the store of a vector built lane by lane into a store of the vector it started from (its
+ * lanes undefined) and stores of the lanes, and its --uninitialized check reports the first. */
+GB_FN float4 to4(gb_vec3 v, float w) { return (float4)(v.x, v.y, v.z, w); }
 
 /* A voxel's representative BSDF (DESIGN §5): its material with the mean albedo of its records
  * (textures included) as base colour. */
@@ -354,7 +358,7 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
             w[wi] += (float4)(add.x, add.y, add.z, 0.0f);
         }
     }
-    d[node] = (float4)(dsum.x * inv_n, dsum.y * inv_n, dsum.z * inv_n, 0.0f);
+    d[node] = to4(gb_vec3_scale(dsum, inv_n), 0.0f);
 }
 
 /* Energy bound, once per node (v, b): a row of the transfer operator sums to at most 1 per
@@ -395,7 +399,7 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
             acc += w[w_off[q] + b] * x[pos_dst[q]];
         y[node] = acc;
         l[node] += acc;
-        s = acc.x + acc.y + acc.z;
+        s = gb_float4_sum3(acc);
     }
     scratch[lid] = s;
     barrier(CLK_LOCAL_MEM_FENCE);
@@ -516,16 +520,16 @@ __kernel void gb_gbgi_irradiance(const __global uint *vox_off, const __global ui
         er = eg = eb = eown = gb_v3s(0.0f);
     }
     float inv_n = 1.0f / (float)(z - a);
-    g[3 * v] = (float4)(gr.x * inv_n, gr.y * inv_n, gr.z * inv_n, split ? 1.0f : 0.0f);
+    g[3 * v] = to4(gb_vec3_scale(gr, inv_n), split ? 1.0f : 0.0f);
     g[3 * v + 1] = (float4)(gg.x, gg.y, gg.z, 0.0f) * inv_n;
     g[3 * v + 2] = (float4)(gbl.x, gbl.y, gbl.z, 0.0f) * inv_n;
-    gi[3 * v] = (float4)(ir.x, ir.y, ir.z, (float)(z - a));
-    gi[3 * v + 1] = (float4)(ig.x, ig.y, ig.z, split ? 1.0f : 0.0f);
-    gi[3 * v + 2] = (float4)(ib.x, ib.y, ib.z, (float)lit);
-    gc[v] = (float4)(own.x, own.y, own.z, q2);
-    ge[3 * v] = (float4)(er.x, er.y, er.z, eown.x);
-    ge[3 * v + 1] = (float4)(eg.x, eg.y, eg.z, eown.y);
-    ge[3 * v + 2] = (float4)(eb.x, eb.y, eb.z, eown.z);
+    gi[3 * v] = to4(ir, (float)(z - a));
+    gi[3 * v + 1] = to4(ig, split ? 1.0f : 0.0f);
+    gi[3 * v + 2] = to4(ib, (float)lit);
+    gc[v] = to4(own, q2);
+    ge[3 * v] = to4(er, eown.x);
+    ge[3 * v + 1] = to4(eg, eown.y);
+    ge[3 * v + 2] = to4(eb, eown.z);
 }
 
 /* One channel's indirect vector (T, c) (gb_tangential) from the sums s (world directions, xyz)
@@ -601,11 +605,15 @@ __kernel void gb_gbgi_smooth(const __global float4 *gi, const __global float4 *g
         sc = s0;
         gb_vec3 n = ld3(vox_n, v);
         float o = vox_o[v];
-        for (int c = 0; c < 27; c++) {
-            int dx = c % 3 - 1, dy = (c / 3) % 3 - 1, dz = c / 9 - 1;
-            if (gb_gbgi_slab_cell(dx, dy, dz, n, o))
-                add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &s0, &s1, &s2, &sc);
-        }
+        /* The 3x3x3 cells, x fastest. Three loops, not one over c = 0..26 with c % 3 and c / 3:
+         * clang makes that division and remainder one (a freeze instruction, which Oclgrind's
+         * --uninitialized check cannot run). */
+        for (int dz = -1; dz <= 1; dz++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++)
+                    if (gb_gbgi_slab_cell(dx, dy, dz, n, o))
+                        add_neighbour(gi, gc, vtable, vslot_ids, vmask, vox_n, k, v, dx, dy, dz, &s0, &s1, &s2,
+                                      &sc);
         if (!(p.flags & GB_GBGI_NO_RING)) {
             float4 t0 = (float4)(0.0f), t1 = t0, t2 = t0, tc = t0;
             for (int c = 0; c < GB_GBGI_RING_CELLS; c++) {
@@ -735,7 +743,7 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
         /* Linear gather: ρ/π · max(0, n_x · G_c) over all the voxel's samples. */
         gb_vec3 e = gb_vec3_add(gb_irradiance_at(nx, gd[0], gd[1], gd[2]), indirect_at(nx, ge));
         gb_vec3 c = gb_vec3_mul(gb_vec3_mul(e, gb_vec3_scale(fx.base_color, GB_INV_PI)), tc);
-        out[j] = (float4)(c.x, c.y, c.z, 0.0f);
+        out[j] = to4(c, 0.0f);
         return;
     }
     gb_frame f = gb_frame_from_normal(nx);
@@ -775,7 +783,7 @@ __kernel void gb_gbgi_gather(const __global uint *first, const __global float *c
         c = gb_vec3_add(c, gb_vec3_mul(fbv, in));
     }
     c = gb_vec3_mul(gb_vec3_add(cd, gb_vec3_scale(c, 1.0f / (float)m)), tc);
-    out[j] = (float4)(c.x, c.y, c.z, 0.0f);
+    out[j] = to4(c, 0.0f);
 }
 
 /* The graph kernels (hash, scan, CSR, sums, sweep) in the same program. */

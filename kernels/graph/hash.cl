@@ -21,8 +21,9 @@ __kernel void gb_hash_clear(__global ulong *table, gb_graph_params p)
 
 /* Reads: keys[0..p.n). Writes: table (capacity p.mask+1), rec_slot[i] = slot of keys[i], or
  * GB_ID_NONE for GB_KEY_EMPTY ("no key") and for a key that found no room, in which case status
- * gets GB_KERR_TABLE_FULL: the host must retry with a larger table, nothing is dropped silently.
- * DESIGN §4: open addressing, linear probing, atom_cmpxchg on 64-bit keys. */
+ * gets GB_KERR_TABLE_FULL: the host must retry with a larger table, nothing is dropped silently
+ * (once the table is full, the rest of the pass gives up early: gb_hash_insert_key). DESIGN §4:
+ * open addressing, linear probing, atom_cmpxchg on 64-bit keys. */
 __kernel void gb_hash_insert(const __global ulong *keys, __global ulong *table, __global uint *rec_slot,
                              gb_graph_params p, __global uint *status)
 {
@@ -30,14 +31,9 @@ __kernel void gb_hash_insert(const __global ulong *keys, __global ulong *table, 
     if (i >= p.n)
         return;
     ulong key = keys[i];
-    uint slot = GB_ID_NONE;
-    /* Once some key found the table full the pass is void (the host retries larger): the rest
-     * skip their probes, so that a too-small table costs one sweep, not one per key. */
-    if (key != GB_KEY_EMPTY && *(volatile __global uint *)status == GB_KERR_OK) {
-        slot = gb_hash_insert_key(table, p.mask, key);
-        if (slot == GB_ID_NONE)
-            atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_TABLE_FULL);
-    }
+    uint slot = key == GB_KEY_EMPTY ? GB_ID_NONE : gb_hash_insert_key(table, p.mask, key, status);
+    if (key != GB_KEY_EMPTY && slot == GB_ID_NONE)
+        atomic_cmpxchg(status, GB_KERR_OK, GB_KERR_TABLE_FULL);
     rec_slot[i] = slot;
 }
 
@@ -211,7 +207,10 @@ __kernel void gb_hash_assign(const __global ulong *table, const __global ulong *
     for (uint w = s0; w < e0; w += 64u) {
         ulong next = occ_words[(w + 64u) / 64u];
         ulong starts = occ & ~((occ << 1) | (ulong)prev);
-        ulong single = starts & ~((occ >> 1) | (next << 63));
+        /* occ >> 1 with next's slot 0 as bit 63, written as a rotate of occ with that bit in
+         * its bit 0: clang turns (occ >> 1) | (next << 63) into a funnel shift (llvm.fshl),
+         * which Oclgrind cannot run, and rotate() into a rotate instruction on a CPU. */
+        ulong single = starts & ~rotate((occ & ~1UL) | (next & 1UL), 63UL);
         starts &= ~single;
         while (starts != 0) {
             uint b = gb_ctz64(starts);

@@ -8,6 +8,7 @@
  * power of two. In-place use (in == out) is allowed: each work-item writes only its own elements,
  * after reading them. */
 #include "common/layout.h"
+#include "common/vec.h"
 
 #define GB_SCAN_VECS (GB_SCAN_ITEMS / 4u)
 
@@ -34,8 +35,7 @@ uint gb_scan_items_sum(const __global uint *in, uint base, uint n)
         for (uint c = 0; c < GB_SCAN_VECS; c++)
             acc += gb_scan_load4(in, base + 4u * c, n);
     }
-    uint2 h = acc.lo + acc.hi;
-    return h.x + h.y;
+    return gb_uint4_sum(acc);
 }
 
 /* The exclusive prefix sums of the 4 lanes of v, plus run. */

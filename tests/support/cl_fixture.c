@@ -39,3 +39,8 @@ int gb_cl_fixture_teardown(void **state)
     *state = NULL;
     return 0;
 }
+
+int gb_cl_fixture_simulated(const gb_cl_context *ctx)
+{
+    return ctx && strcmp(ctx->info.platform, "Oclgrind") == 0;
+}

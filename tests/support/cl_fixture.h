@@ -24,6 +24,13 @@ typedef struct gb_cl_fixture {
 int gb_cl_fixture_setup(void **state);
 int gb_cl_fixture_teardown(void **state);
 
+/* Nonzero when ctx is Oclgrind's simulated device (its platform "Oclgrind"), under which
+ * tools/oclgrind-check.sh runs the opencl tests with its data-race and uninitialised-value checks.
+ * It runs kernels 100-1000x slower than PoCL, so the tests choose smaller sizes there that still
+ * reach the code paths they test, with every assertion kept; on every other device they run
+ * as they are. */
+int gb_cl_fixture_simulated(const gb_cl_context *ctx);
+
 #define GB_CL_FIXTURE(state, ctx_var)                                                  \
     do {                                                                               \
         if (*(state) == NULL) {                                                        \

@@ -1,19 +1,19 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # tools/oclgrind-check.sh BUILD_DIR [TEST...]: runs every test labelled opencl of BUILD_DIR (a
-# configured and built preset), or the named ones, on Oclgrind, a simulated OpenCL 1.2 device that reports data races,
-# uninitialised values, out-of-bounds accesses and barrier divergence, what a GPU punishes and a
-# CPU forgives. Each test runs under `oclgrind --data-races --uninitialized`; the tests see one
-# platform, "Oclgrind", and choose smaller sizes there (gb_cl_fixture_simulated). Prints one
-# line per test (seconds, Oclgrind's reports) and exits non-zero when a test fails or Oclgrind
-# reports anything. Installs nothing (tools/install-deps.sh installs oclgrind).
+# configured and built preset), or the named ones, on Oclgrind, a simulated OpenCL 1.2 device
+# that reports data races, uninitialised values, out-of-bounds accesses and barrier divergence:
+# what a GPU punishes and a CPU forgives. Each test runs under
+#   oclgrind --data-races --uninitialized --build-options -DGB_OCLGRIND=1
+# and sees one platform, "Oclgrind", where it chooses smaller sizes (gb_cl_fixture_simulated).
+# Prints a line per test (seconds, Oclgrind's reports, exit status) and exits non-zero when a
+# test fails, when Oclgrind reports anything, or when the run passes 10 minutes in all.
+# Installs nothing (tools/install-deps.sh installs oclgrind).
 #
-# Also preloads tools/oclgrind-shadow.c (compiled into BUILD_DIR/oclgrind/), without which
-# Oclgrind 21.10's uninitialised-value check loses track of which bytes are defined (fills,
-# device copies, partial writes and maps, released buffers; the file says how) and reports
-# reads of data that was written. --build-options -DGB_OCLGRIND=1: see kernels/common/compat.h.
-# Not --check-api: test_cl_device provokes API errors on purpose (a failing build, impossible
-# buffers).
+# -DGB_OCLGRIND=1: see kernels/common/compat.h. Preloaded: tools/oclgrind-shadow.c (compiled
+# into BUILD_DIR/oclgrind/), without which Oclgrind 21.10's uninitialised-value check loses
+# track of the bytes that fills, device copies and reused buffers define, and reports their
+# reads (the file says how). Not --check-api: test_cl_device provokes API errors on purpose.
 set -euo pipefail
 
 if [ $# -lt 1 ] || [ ! -d "$1" ]; then
@@ -58,18 +58,26 @@ unset GBGI_DEVICE
 
 status=0
 start=$SECONDS
+limit=600
 for t in $tests; do
   bin="$build/tests/test_$t"
   log="$build/oclgrind/$t.log"
   out="$build/oclgrind/$t.out"
-  rm -f "$log"
+  rm -f "$log" "$out"
+  left=$((limit - (SECONDS - start)))
+  if [ ! -x "$bin" ] || [ "$left" -le 0 ]; then
+    printf 'oclgrind-check: %-14s not run: %s\n' "$t" "$([ -x "$bin" ] && echo "past $limit s in all" || echo "no $bin")"
+    status=1
+    continue
+  fi
   t0=$SECONDS
   rc=0
   # The shadow library goes in front of Oclgrind's runtime, which oclgrind puts first.
   (cd "$build/tests" &&
-   timeout 600 oclgrind --data-races --uninitialized --build-options -DGB_OCLGRIND=1 --log "$log" \
+   timeout "$left" oclgrind --data-races --uninitialized --build-options -DGB_OCLGRIND=1 --log "$log" \
      sh -c 'LD_PRELOAD="$0${LD_PRELOAD:+:$LD_PRELOAD}" exec "$@"' "$shadow" "$bin") >"$out" 2>&1 || rc=$?
-  # Every Oclgrind report starts with an unindented line; its details are indented.
+  # Every Oclgrind report starts with an unindented line, its details indented; a kernel it
+  # cannot load says so on stderr.
   reports=0
   [ -f "$log" ] && reports=$(grep -c -v -e '^	' -e '^$' "$log" || true)
   fatal=$(grep -c 'OCLGRIND FATAL ERROR' "$out" || true)
@@ -82,7 +90,7 @@ for t in $tests; do
   printf 'oclgrind-check: %-14s %5d s  %4d report(s)  exit %3d  %s\n' "$t" $((SECONDS - t0)) "$reports" "$rc" "$verdict"
   if [ "$verdict" = FAILED ]; then
     tail -n 30 "$out" | sed 's/^/    /'
-    [ -s "$log" ] && head -n 40 "$log" | sed 's/^/    /'
+    if [ -s "$log" ]; then head -n 40 "$log" | sed 's/^/    /'; fi
     echo "    (full output: $out, Oclgrind's log: $log)"
   fi
 done

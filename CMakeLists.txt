@@ -24,6 +24,15 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(Threads REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+# MPI (issue 24: one render's rounds across ranks): on by default when CMake finds it;
+# -DGB_MPI=OFF builds the one-process group (host/dist/dist_single.c) and links no MPI library.
+if(NOT DEFINED GB_MPI OR GB_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+option(GB_MPI "Distribute a render's rounds over MPI ranks (mpirun, srun)" ${MPI_C_FOUND})
+if(GB_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "GB_MPI=ON but CMake found no MPI for C (Debian: apt-get install openmpi-bin libopenmpi-dev)")
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(GB_WERROR)
@@ -39,3 +48,10 @@ enable_testing()
 add_subdirectory(kernels)
 add_subdirectory(host)
 add_subdirectory(tests)
+
+# cmake --install: the program, its manual page and its bash completion where Debian expects
+# them (bin/, share/man/man1/, share/bash-completion/completions/; tests/docs.cmake checks).
+include(GNUInstallDirs)
+install(TARGETS gbgi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES docs/gbgi.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES tools/bash-completion/gbgi DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)

@@ -4,7 +4,6 @@
 #include <inttypes.h>
 #include <limits.h>
 #include <math.h>
-#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,9 +15,12 @@
 #include "core/file.h"
 #include "core/log.h"
 #include "core/progress.h"
+#include "cl/device.h"
+#include "dist/dist.h"
 #include "image/exr.h"
 #include "image/film.h"
 #include "image/png.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
 #include "graph/gbgi.h"
 #include "trace/render.h"
@@ -34,13 +36,25 @@ static const char usage_text[] =
     "      --height H         image height (default: scene extras, else from the aspect ratio)\n"
     "      --max-depth D      path segments including the camera ray (default: scene extras, else 32)\n"
     "      --seed S           random seed (default 0)\n"
-    "      --threads N        host threads (default: all cores)\n"
+    "      --threads N        host threads (default: all cores; under MPI the node's cores shared\n"
+    "                         among its ranks)\n"
     "      --camera N         which camera of the scene (default 0)\n"
+    "      --light-units U    KHR_lights_punctual intensity as photometric (the glTF spec: point and\n"
+    "                         spot in candela, directional in lux, over 683 lm/W) or radiometric\n"
+    "                         (W/sr, W/m²); default: the scene's extras.light_units, else photometric\n"
     "      --stats OUT.json   write render statistics as one JSON object\n"
     "      --quiet            no progress line or summary\n"
     "      --mode pt|gbgi     integrator (default gbgi)\n"
     "      --emit-rays K      K camera rays per camera sample for the emission it sees directly, K-1\n"
     "                         of them looking for nothing else (default: 4 for gbgi, 1 for pt)\n"
+    "      --env FILE         environment light: an equirectangular (lat-long) map, OpenEXR or Radiance\n"
+    "                         .hdr, as Cycles' Environment Texture through Blender's glTF axes: row 0\n"
+    "                         is up (+Y), the centre column looks along +X, a quarter right of it +Z\n"
+    "                         (default: scenes[0].extras.env, relative to the scene's folder)\n"
+    "      --env-color R,G,B  a constant environment radiance instead (extras.env_color)\n"
+    "      --env-strength S   multiplies the environment (default 1; extras.env_strength)\n"
+    "      --env-rotate DEG   turns it about the up axis as a Z rotation of Blender's Mapping node on\n"
+    "                         its vector does (default 0; extras.env_rotate)\n"
     "gbgi options:\n"
     "      --voxel-px P       a voxel covers about P pixels at its distance (default: 2 from 64 spp\n"
     "                         on, 2*(64/spp)^(1/6) below it, 4 at 1 spp; with --time by the spp so far)\n"
@@ -52,8 +66,10 @@ static const char usage_text[] =
     "      --round-spp N      samples per pixel per round (default: what the budget holds, at most\n"
     "                         a 1 GiB working set unless that is under 16 spp; rounds split evenly)\n"
     "      --progressive      shrink voxels from round to round (consistent)\n"
-    "      --resume           continue from OUT.exr.ckpt, written after every round\n"
-    "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE)\n"
+    "      --resume           continue from OUT.exr.ckpt, written after every round (under MPI after\n"
+    "                         every step of one round per rank; any rank count resumes it)\n"
+    "      --device SPEC      OpenCL device (P:D, name substring, cpu, gpu; or GBGI_DEVICE; under MPI\n"
+    "                         by default GPU number (local rank mod GPUs) of the rank's node)\n"
     "      --graph-host       run the graph stages with the host reference instead of OpenCL\n"
     "      --exact-gather     Lambertian pixels too gather voxel samples one by one (no irradiance vector)\n"
     "      --glossy-voxels    voxelise mostly glossy vertices (metals) above --near-specular too;\n"
@@ -67,7 +83,9 @@ static const char usage_text[] =
     "      --voxel-refine L   a voxel whose records disagree about the light (lit on one side, dark\n"
     "                         on the other: thin walls, shadow edges) splits into voxels L levels\n"
     "                         finer, 0 = never (default 2)\n"
-    "With no SCENE the built-in Cornell box is rendered.\n";
+    "With no SCENE the built-in Cornell box is rendered.\n"
+    "Under mpirun or srun (--mpi=pmix) the ranks share one render (the same bytes as one process);\n"
+    "rank 0 writes the outputs and the checkpoint.\n";
 
 typedef struct render_args {
     const char *scene_path;
@@ -80,6 +98,8 @@ typedef struct render_args {
     int quiet;
     int mode_gbgi;
     int help;
+    gb_scene_opts scene;
+    gb_env_settings env; /* the --env* options (GB_ENV_SET_* for those given) */
     gb_gbgi_opts g;
 } render_args;
 
@@ -89,7 +109,8 @@ typedef struct render_args {
 static gb_status parse_args(int argc, char **argv, render_args *a)
 {
     enum { O_PNG = 256, O_SPP, O_TIME, O_WIDTH, O_HEIGHT, O_DEPTH, O_SEED, O_THREADS, O_CAMERA, O_STATS, O_QUIET,
-           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE };
+           O_MODE, O_VOXEL_PX, O_GATHER, O_MEM, O_ROUND_SPP, O_PROGRESSIVE, O_RESUME, O_DEVICE, O_GRAPH_HOST, O_EXACT_GATHER, O_SHARP, O_NO_RING, O_GLOSSY, O_RR_DEPTH, O_AA, O_EMIT, O_NEAR, O_FILTER, O_REFINE,
+           O_LIGHT_UNITS, O_ENV, O_ENV_COLOR, O_ENV_STRENGTH, O_ENV_ROTATE };
     static const struct option opts[] = {
         {"output", required_argument, 0, 'o'},   {"png", required_argument, 0, O_PNG},
         {"spp", required_argument, 0, O_SPP},    {"time", required_argument, 0, O_TIME},
@@ -106,10 +127,13 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         {"sharp-indirect", no_argument, 0, O_SHARP},
         {"no-indirect-ring", no_argument, 0, O_NO_RING}, {"glossy-voxels", no_argument, 0, O_GLOSSY}, {"near-specular", required_argument, 0, O_NEAR},
         {"voxel-filter", required_argument, 0, O_FILTER}, {"voxel-refine", required_argument, 0, O_REFINE},
+        {"light-units", required_argument, 0, O_LIGHT_UNITS},
+        {"env", required_argument, 0, O_ENV}, {"env-color", required_argument, 0, O_ENV_COLOR},
+        {"env-strength", required_argument, 0, O_ENV_STRENGTH}, {"env-rotate", required_argument, 0, O_ENV_ROTATE},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     memset(a, 0, sizeof *a);
     gb_gbgi_opts_default(&a->g);
-    a->mode_gbgi = 1; /* gbgi reaches pt's error sooner on every suite scene (README, session 4) */
+    a->mode_gbgi = 1; /* gbgi reaches pt's error sooner on every suite scene (docs/MEASUREMENTS.md, commit e200159) */
     a->spp = -1;
     a->width = a->height = a->max_depth = -1;
     optind = 0; /* glibc: full re-initialisation, so the command can be parsed more than once */
@@ -164,6 +188,23 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
             if (!gb_parse_long(optarg, 0, INT_MAX, &a->camera))
                 return usage_error("--camera must be a non-negative integer, not '%s'", optarg);
             break;
+        case O_LIGHT_UNITS:
+            if (!strcmp(optarg, "photometric"))
+                a->scene.light_units = GB_LIGHT_UNITS_PHOTOMETRIC;
+            else if (!strcmp(optarg, "radiometric"))
+                a->scene.light_units = GB_LIGHT_UNITS_RADIOMETRIC;
+            else
+                return usage_error("--light-units must be photometric or radiometric, not '%s'", optarg);
+            break;
+        case O_ENV:
+        case O_ENV_COLOR:
+        case O_ENV_STRENGTH:
+        case O_ENV_ROTATE: {
+            char msg[192];
+            if (!gb_parse_env_option(opts[li].name, optarg, &a->env, msg, sizeof msg))
+                return usage_error("%s", msg);
+            break;
+        }
         case O_MODE:
             if (!strcmp(optarg, "pt"))
                 a->mode_gbgi = 0;
@@ -208,12 +249,37 @@ static gb_status parse_args(int argc, char **argv, render_args *a)
         return usage_error("unexpected argument '%s'", argv[optind]);
     if (!a->out_exr && !a->help)
         return usage_error("%s", "an output file is required (-o OUT.exr)");
+    if ((a->env.set & GB_ENV_SET_MAP) && (a->env.set & GB_ENV_SET_COLOR))
+        return usage_error("%s", "--env and --env-color exclude each other");
     return GB_OK;
 }
 
-static gb_status write_stats(const char *path, const char *integrator, const gb_scene *sc, const gb_render_opts *o,
+/* The stats JSON's "environment": null, or what lit the scene and how often NEE picks it. */
+static void write_env_stats(FILE *f, const gb_tracer *tr)
+{
+    const gb_environment *e = tr->env;
+    fprintf(f, ", \"environment\": ");
+    if (!e) {
+        fprintf(f, "null");
+        return;
+    }
+    fprintf(f, "{\"map\": ");
+    if (e->settings.set & GB_ENV_SET_MAP) {
+        gb_json_string(f, e->settings.map);
+        fprintf(f, ", \"width\": %d, \"height\": %d", e->width, e->height);
+    } else {
+        fprintf(f, "null, \"color\": [%g, %g, %g]", (double)e->settings.color[0], (double)e->settings.color[1],
+                (double)e->settings.color[2]);
+    }
+    fprintf(f, ", \"strength\": %g, \"rotate_deg\": %g, \"nee_pick\": %.6f}",
+            (double)((e->settings.set & GB_ENV_SET_STRENGTH) ? e->settings.strength : 1.0f),
+            (double)e->settings.rotate_deg, (double)tr->env_pick);
+}
+
+static gb_status write_stats(const char *path, const char *integrator, const gb_tracer *tr, const gb_render_opts *o,
                              const gb_render_stats *rs, double seconds, const gb_gbgi_stats *gs)
 {
+    const gb_scene *sc = tr->scene;
     char tmp[4096];
     FILE *f = NULL;
     gb_status st = gb_file_create_tmp(path, tmp, sizeof tmp, &f);
@@ -225,12 +291,14 @@ static gb_status write_stats(const char *path, const char *integrator, const gb_
     gb_json_string(f, sc->path);
     fprintf(f, ", \"width\": %d, \"height\": %d, \"spp\": %u, \"seed\": %" PRIu64 ", \"threads\": %d", o->width,
             o->height, rs->spp, o->seed, o->threads);
+    fprintf(f, ", \"ranks\": %d", gb_dist_size());
     fprintf(f, ", \"max_depth\": %d, \"seconds\": %.6f, \"render_seconds\": %.6f", o->max_depth, seconds, rs->seconds);
     fprintf(f, ", \"rays\": %" PRIu64 ", \"rays_per_second\": %.1f", rs->rays,
             rs->seconds > 0.0 ? (double)rs->rays / rs->seconds : 0.0);
     fprintf(f, ", \"samples_per_second\": %.1f",
             rs->seconds > 0.0 ? (double)rs->spp * o->width * o->height / rs->seconds : 0.0);
     fprintf(f, ", \"triangles\": %u, \"nonfinite_samples\": %" PRIu64, sc->num_triangles, rs->nonfinite);
+    write_env_stats(f, tr);
     if (gs) {
         static const char *const stage_names[GB_STAGE_COUNT] = {"pass1", "upload", "voxels", "edges",
                                                                 "csr",   "transfer", "gather", "film"};
@@ -243,6 +311,7 @@ static gb_status write_stats(const char *path, const char *integrator, const gb_
         fprintf(f, ", \"peak_device_bytes\": %" PRIu64 ", \"peak_host_bytes\": %" PRIu64, gs->peak_device_bytes,
                 gs->peak_host_bytes);
         fprintf(f, ", \"device_setup_seconds\": %.6f", gs->build_seconds);
+        fprintf(f, ", \"wait_seconds\": %.6f, \"reduce_seconds\": %.6f", gs->wait_seconds, gs->reduce_seconds);
         fprintf(f, ", \"stage_seconds\": {");
         for (int i = 0; i < GB_STAGE_COUNT; i++)
             fprintf(f, "%s\"%s\": %.6f", i ? ", " : "", stage_names[i], gs->stage[i]);
@@ -259,31 +328,53 @@ gb_status gb_cmd_render(int argc, char **argv)
     gb_status st = parse_args(argc, argv, &a);
     if (st || a.help)
         return st;
-    if (a.quiet)
+    if (a.quiet && gb_log_get_level() > GB_LOG_WARN) /* MPI ranks but 0 log errors only */
         gb_log_set_level(GB_LOG_WARN);
+    /* Under MPI rank 0 alone touches the outputs and the checkpoint (the other ranks' nodes
+     * need not share its file system), and the job agrees on the setup before it renders, so
+     * that a fault on any rank stops them all. */
+    const int rank = gb_dist_rank();
 
     gb_scene *scene = NULL;
     gb_tracer *tracer = NULL;
     gb_film film = {0};
     float *rgb = NULL;
+    gb_render_opts o = {0};
+    gb_render_stats rs = {0};
+    gb_gbgi_stats gs = {0};
+    const char *integrator = a.mode_gbgi ? "gbgi" : "pt";
+    char ckpt[4096], device[64];
 
     /* Fail on unwritable outputs before the render, not after it. */
-    if ((st = gb_file_check_writable(a.out_exr)))
-        goto done;
-    if (a.out_png && (st = gb_file_check_writable(a.out_png)))
-        goto done;
-    if (a.out_stats && (st = gb_file_check_writable(a.out_stats)))
-        goto done;
+    if (rank == 0 && (st = gb_file_check_writable(a.out_exr)))
+        goto setup;
+    if (rank == 0 && a.out_png && (st = gb_file_check_writable(a.out_png)))
+        goto setup;
+    if (rank == 0 && a.out_stats && (st = gb_file_check_writable(a.out_stats)))
+        goto setup;
+    if (a.mode_gbgi && !a.g.host_only && gb_dist_local_size() > 1) {
+        /* One device per rank of a node (issue 24); --device or GBGI_DEVICE overrides. */
+        if ((st = gb_cl_device_rank_spec(a.g.device, (unsigned)gb_dist_local_rank(), device, sizeof device)))
+            goto setup;
+        a.g.device = device[0] ? device : NULL;
+    }
 
-    st = a.scene_path ? gb_scene_load(a.scene_path, NULL, &scene) : gb_scene_cornell(&scene);
+    st = a.scene_path ? gb_scene_load(a.scene_path, &a.scene, &scene) : gb_scene_cornell(&scene);
     if (st)
-        goto done;
+        goto setup;
+    {
+        /* The environment: the scene's extras, each field overridden by its option. */
+        gb_env_settings env;
+        if ((st = gb_env_settings_merge(&scene->env_extras, &a.env, &env)))
+            goto setup;
+        if ((env.set & (GB_ENV_SET_MAP | GB_ENV_SET_COLOR)) && (st = gb_environment_load(&env, &scene->env)))
+            goto setup;
+    }
 
-    gb_render_opts o = {0};
     o.seed = a.seed;
-    o.threads = a.threads > 0 ? (int)a.threads : omp_get_max_threads();
+    o.threads = a.threads > 0 ? (int)a.threads : gb_dist_default_threads();
     o.camera = (int)a.camera;
-    o.quiet = a.quiet;
+    o.quiet = a.quiet || rank != 0;
     o.emit_rays = (uint32_t)a.emit_rays; /* 0: the integrator's default */
     o.time_limit = a.time_limit;
     o.spp = a.spp > 0 ? (uint32_t)a.spp : (a.time_limit > 0.0 ? 0u : 64u);
@@ -291,7 +382,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if ((uint32_t)o.camera >= scene->num_cameras) {
         st = gb_errorf(GB_USAGE, "%s: --camera %d: the scene has %u camera(s)", scene->path, o.camera,
                        scene->num_cameras);
-        goto done;
+        goto setup;
     }
     {
         float aspect = scene->cameras[o.camera].aspect;
@@ -313,28 +404,23 @@ gb_status gb_cmd_render(int argc, char **argv)
         gb_scene_recenter(scene, origin);
     }
     if ((st = gb_tracer_create(scene, &tracer)))
-        goto done;
+        goto setup;
     if (tracer->num_emitters == 0)
-        gb_warnf("%s: the scene has no emitter: the image will be black", scene->path);
+        gb_warnf("%s: the scene has no emitter and no environment: the image will be black", scene->path);
     if ((st = gb_film_init(&film, o.width, o.height)))
+        goto setup;
+    snprintf(ckpt, sizeof ckpt, "%s.ckpt", a.out_exr);
+    if (a.mode_gbgi && a.g.resume && rank == 0 && access(ckpt, R_OK) != 0)
+        st = gb_errorf(GB_IO, "%s: no checkpoint to resume from", ckpt);
+    else if (!a.mode_gbgi && a.g.resume)
+        st = gb_errorf(GB_USAGE, "--resume needs --mode gbgi (pt renders are not checkpointed)");
+setup:
+    if ((st = gb_dist_agree(st)))
         goto done;
-    gb_render_stats rs = {0};
-    gb_gbgi_stats gs = {0};
-    const char *integrator = a.mode_gbgi ? "gbgi" : "pt";
-    char ckpt[4096];
     if (a.mode_gbgi) {
-        snprintf(ckpt, sizeof ckpt, "%s.ckpt", a.out_exr);
-        a.g.checkpoint = ckpt;
-        if (a.g.resume && access(ckpt, R_OK) != 0) {
-            st = gb_errorf(GB_IO, "%s: no checkpoint to resume from", ckpt);
-            goto done;
-        }
+        a.g.checkpoint = rank == 0 ? ckpt : NULL;
         st = gb_gbgi_render(tracer, &o, &a.g, &film, &rs, &gs);
     } else {
-        if (a.g.resume) {
-            st = gb_errorf(GB_USAGE, "--resume needs --mode gbgi (pt renders are not checkpointed)");
-            goto done;
-        }
         st = gb_pt_render(tracer, &o, &film, &rs);
     }
     /* Interrupted: keep going to write the image of what was finished, then report it. */
@@ -343,6 +429,10 @@ gb_status gb_cmd_render(int argc, char **argv)
         st = GB_OK;
     if (st)
         goto done;
+    if (rank != 0) {
+        st = interrupted;
+        goto done;
+    }
 
     rgb = gb_malloc_array((size_t)o.width * o.height * 3, sizeof(float));
     if (!rgb) {
@@ -366,7 +456,7 @@ gb_status gb_cmd_render(int argc, char **argv)
     if (a.out_png && (st = gb_png_write(a.out_png, o.width, o.height, rgb)))
         goto done;
     seconds = gb_time_now() - t_start;
-    if (a.out_stats && (st = write_stats(a.out_stats, integrator, scene, &o, &rs, seconds, a.mode_gbgi ? &gs : NULL)))
+    if (a.out_stats && (st = write_stats(a.out_stats, integrator, tracer, &o, &rs, seconds, a.mode_gbgi ? &gs : NULL)))
         goto done;
     if (!a.quiet)
         fprintf(stderr, "gbgi: %s %dx%d, %u spp, %.2f s (render %.2f s), %.2f Mrays/s, %.2f Msamples/s -> %s\n",

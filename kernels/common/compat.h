@@ -22,7 +22,7 @@
 #else
 #define GB_FN static inline
 #endif
-/* A helper the compiler must inline: PoCL's clang kept gbgi.cl's add_neighbour, called from two
+/* A helper the compiler must inline: PoCL's clang kept gbgi/gather.cl's add_neighbour, called from two
  * loops, out of line, its accumulators passed through memory (27% of a render's samples in
  * perf at 512², 1 spp); inlined, gb_gbgi_smooth is ~12% faster. Other compilers decide. */
 #if defined(__clang__)

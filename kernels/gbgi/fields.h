@@ -24,5 +24,9 @@ GB_FN gb_vec3 ld4(const __global float4 *a, uint i)
     float4 v = a[i];
     return gb_v3(v.x, v.y, v.z);
 }
+/* (v, w) as a float4, to store. A function, out of line under Oclgrind (GB_FN): Oclgrind turns
+ * the store of a vector built lane by lane into a store of the vector it started from (its
+ * lanes undefined) and stores of the lanes, and its --uninitialized check reports the first. */
+GB_FN float4 to4(gb_vec3 v, float w) { return (float4)(v.x, v.y, v.z, w); }
 
 #endif

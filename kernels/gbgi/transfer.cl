@@ -70,7 +70,7 @@ __kernel void gb_gbgi_weights(const __global uint *node_voxel, const __global ui
             w[wi] += (float4)(add.x, add.y, add.z, 0.0f);
         }
     }
-    d[node] = (float4)(dsum.x * inv_n, dsum.y * inv_n, dsum.z * inv_n, 0.0f);
+    d[node] = to4(gb_vec3_scale(dsum, inv_n), 0.0f);
 }
 
 /* Energy bound, once per node (v, b): a row of the transfer operator sums to at most 1 per
@@ -111,7 +111,7 @@ __kernel void gb_gbgi_transfer(const __global uint *node_voxel, const __global u
             acc += w[w_off[q] + b] * x[pos_dst[q]];
         y[node] = acc;
         l[node] += acc;
-        s = acc.x + acc.y + acc.z;
+        s = gb_float4_sum3(acc);
     }
     scratch[lid] = s;
     barrier(CLK_LOCAL_MEM_FENCE);

@@ -39,34 +39,10 @@ static void gbgi_defaults(gb_gbgi_opts *g)
 }
 
 #define NEED_DEVICE(state) GB_CL_NEED_DEVICE(state)
-/* Nonzero on Oclgrind (gb_cl_fixture_simulated), where a gbgi render takes about 5 ms a sample
- * with the checks of tools/oclgrind-check.sh: the exact tests below render smaller there. */
-#ifdef GB_TEST_DEVICE
-static int simulated(void **state)
-{
-    return *state && gb_cl_fixture_simulated(((const gb_cl_fixture *)*state)->ctx);
-}
-#else
-static int simulated(void **state)
-{
-    (void)state;
-    return 0;
-}
-#endif
-
-/* A statistical test (means, errors against references, at the sizes and spp its thresholds
- * were set for): skipped on Oclgrind, saying why, since at those sizes it would take hours
- * there and smaller ones would void its thresholds. The kernels it launches are checked there
- * by the exact tests of this file. */
-#define NEED_DEVICE_STATISTICAL(state)                                                                        \
-    do {                                                                                                      \
-        NEED_DEVICE(state);                                                                                   \
-        if (simulated(state)) {                                                                               \
-            print_message("skipped on Oclgrind: statistical, its thresholds need its sizes and spp, hours "  \
-                          "there; its kernels are checked by the exact tests\n");                             \
-            skip();                                                                                           \
-        }                                                                                                     \
-    } while (0)
+#define NEED_DEVICE_STATISTICAL(state) GB_CL_NEED_DEVICE_STATISTICAL(state)
+/* Nonzero on Oclgrind, where a gbgi render takes about 5 ms a sample with the checks of
+ * tools/oclgrind-check.sh: the exact tests below render smaller there. */
+#define simulated(state) gb_cl_state_simulated(state)
 
 static void base_opts(gb_render_opts *o, int w, int h, uint32_t spp, int depth, uint64_t seed)
 {
@@ -1015,15 +991,23 @@ static void test_gbgi_device_matches_host(void **state)
 {
     NEED_DEVICE(state);
     const int w = simulated(state) ? 10 : 32, h = simulated(state) ? 8 : 24; /* smaller on Oclgrind */
-    for (int run = 0; run < 7; run++) {
+    for (int run = 0; run < 8; run++) {
         /* The specular scene, with camera-only samples (--aa 3), the split gather, the
          * specular scene's glossy metal floor voxelised (--glossy-voxels: direction bins and the
          * sample-by-sample gather), and the plastic box under a ceiling-sized light (its light
          * samples averaged as bounce light, GB_REC_WIDE_LIGHT); then the options that take the
          * kernels' other branches: the specular scene with --exact-gather, --voxel-filter box
          * and --no-indirect-ring, and the Lambertian box (its own program) with
-         * --sharp-indirect and --voxel-refine 0. */
-        gb_scene *s = run == 2 || run == 4 ? cornell_plastic() : run == 6 ? cornell() : cornell_specular();
+         * --sharp-indirect and --voxel-refine 0; last the plastic box and the floor under
+         * rough clearcoats, voxelised (--glossy-voxels): the coat in the voxels' BSDF and bins. */
+        gb_scene *s = run == 2 || run == 4 || run == 7 ? cornell_plastic() : run == 6 ? cornell() : cornell_specular();
+        if (run == 7) {
+            gb_material *box = &s->materials[s->tri_material[20]], *floor = &s->materials[s->tri_material[0]];
+            box->clearcoat = 1.0f;
+            box->clearcoat_roughness = 0.5f;
+            floor->clearcoat = 0.6f;
+            floor->clearcoat_roughness = 0.45f;
+        }
         if (run == 4) {
             gb_material panel = gb_sb_lambert(0.5f, 0.5f, 0.5f, 2.0f, 2.0f, 2.0f, 0);
             s->tri_material[2] = s->tri_material[3] = gb_sb_add_material(s, panel); /* the ceiling */
@@ -1035,7 +1019,7 @@ static void test_gbgi_device_matches_host(void **state)
         gbgi_defaults(&g);
         g.round_spp = o.spp;
         g.aa = aa;
-        g.glossy_voxels = run == 3;
+        g.glossy_voxels = run == 3 || run == 7;
         g.exact_gather = g.box_filter = g.no_ring = run == 5;
         g.sharp_indirect = run == 6;
         if (run == 6)
@@ -1099,7 +1083,7 @@ static void test_gbgi_emit_rays_as_pt(void **state)
  * and 1%. */
 static void test_gbgi_env_plane_under_sky(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     for (int map = 0; map < 2; map++) {
         gb_scene *s = gb_sb_sky_plane_scene(0.6f, 0.6f, 0.6f);
         float *sky = gb_sb_sky_texels(64, 32);
@@ -1173,7 +1157,7 @@ static gb_scene *env_outdoor_scene(float *sky)
  * 0.0108 against 0.0675: 0.16). */
 static void test_gbgi_env_outdoor_close_to_pt(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     float *sky = gb_sb_sky_texels(64, 32);
     gb_scene *s = env_outdoor_scene(sky);
     const int w = 48, h = 32;

@@ -31,6 +31,7 @@
 #include "trace/tracer.h"
 
 #define NEED_DEVICE(state) GB_CL_NEED_DEVICE(state)
+#define NEED_DEVICE_STATISTICAL(state) GB_CL_NEED_DEVICE_STATISTICAL(state)
 
 #define NEAR(a, b, tol) assert_true(fabs((double)(a) - (double)(b)) <= (tol))
 
@@ -280,7 +281,7 @@ static void test_alpha_mask_continuation_rays_pt(void **state)
 
 static void test_alpha_mask_gbgi_matches_pt(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     float *ref = area_light_scene(1, PT, 256), *img = area_light_scene(1, GBGI, 64);
     double mr = mean_of(ref, 32, -1), mg = mean_of(img, 32, -1);
     printf("area light through a MASK plane: gbgi mean %.5f, pt %.5f\n", mg, mr);
@@ -417,7 +418,7 @@ static void test_alpha_blend_camera_rays_pt(void **state)
 
 static void test_alpha_blend_camera_rays_gbgi(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     blend_camera(GBGI);
 }
 
@@ -454,7 +455,7 @@ static void test_alpha_blend_shadow_rays_pt(void **state)
 
 static void test_alpha_blend_shadow_rays_gbgi(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     blend_shadow(GBGI);
 }
 
@@ -533,7 +534,7 @@ static void test_clearcoat_furnace_pt(void **state)
 
 static void test_clearcoat_furnace_gbgi(void **state)
 {
-    NEED_DEVICE(state);
+    NEED_DEVICE_STATISTICAL(state);
     coat_furnace(GBGI);
 }
 

@@ -50,8 +50,33 @@ int gb_cl_fixture_simulated(const gb_cl_context *ctx);
         GB_CL_FIXTURE(state, ctx_);                                            \
         (void)ctx_;                                                            \
     } while (0)
+/* Nonzero when the fixture's device is Oclgrind's (gb_cl_fixture_simulated). */
+static inline int gb_cl_state_simulated(void **state)
+{
+    return *state && gb_cl_fixture_simulated(((const gb_cl_fixture *)*state)->ctx);
+}
 #else
 #define GB_CL_NEED_DEVICE(state) (void)(state)
+static inline int gb_cl_state_simulated(void **state)
+{
+    (void)state;
+    return 0;
+}
 #endif
+
+/* A statistical test (means, errors against references, at the sizes and spp its thresholds
+ * were set for): skipped on Oclgrind, saying why, since at those sizes it would take hours
+ * there and smaller ones would void its thresholds. The kernels it launches are checked there
+ * by the exact tests (test_gbgi_device_matches_host compares every gbgi kernel with the host
+ * reference). */
+#define GB_CL_NEED_DEVICE_STATISTICAL(state)                                                                  \
+    do {                                                                                                      \
+        GB_CL_NEED_DEVICE(state);                                                                             \
+        if (gb_cl_state_simulated(state)) {                                                                   \
+            print_message("skipped on Oclgrind: statistical, its thresholds need its sizes and spp, hours "  \
+                          "there; its kernels are checked by the exact tests\n");                            \
+            skip();                                                                                           \
+        }                                                                                                     \
+    } while (0)
 
 #endif
